@@ -1,0 +1,2 @@
+//! The sampling core.
+pub mod chi2;
