@@ -1,3 +1,12 @@
 //! mediabench: a statistical test-and-benchmark harness for POV-Ray's
 //! participating-media sampling methods.
+//!
+//! Data flows one way: experiment spec → plan → trials → records →
+//! summaries → outputs. [`sampling`] is the core that every figure
+//! measures; it knows nothing of reports.
+pub mod color;
+pub mod fsutil;
+pub mod input;
+pub mod replay;
 pub mod sampling;
+pub mod scene;

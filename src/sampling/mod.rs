@@ -1,2 +1,321 @@
-//! The sampling core.
+//! The sampling core: POV-Ray's media model and sampling methods 1, 2 and
+//! 3, with behaviour profiles (povray-media.md).
+//!
+//! An estimate is a pure function of (scene, method configuration, uniform
+//! stream). The core does no I/O and knows nothing of experiments,
+//! threads or reports.
+//!
+//! ```text
+//! Scene + MethodConfig ──Plan::new──► Plan ──estimate(uniforms)──► Estimate
+//! ```
+
+pub mod adaptive;
 pub mod chi2;
+pub mod intervals;
+pub mod plan;
+pub mod profile;
+pub mod regular;
+pub mod settings;
+pub mod stoprule;
+pub(crate) mod tracer;
+pub mod uniform;
+
+use crate::color::Channel;
+use crate::scene::Scene;
+use plan::PlanT;
+pub use plan::{SetupError, Work};
+pub use profile::{PovVersion, ProfileId, SwitchError, Switches};
+use serde::{Deserialize, Serialize};
+pub use settings::{MediaSettings, Method, Resolved};
+use std::collections::BTreeMap;
+use tracer::{Along, Buffers, IvState, Tracer};
+pub use uniform::{PovStream, Seeded, Uniform};
+
+/// A labelled method setting: a profile, the scene's `#version`, keyword
+/// overrides for every medium, and switch overrides.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MethodConfig {
+    pub profile: ProfileId,
+    pub pov_version: PovVersion,
+    /// Keyword values that override the profile defaults and the scene's
+    /// per-medium keywords, for every medium.
+    pub settings: MediaSettings,
+    /// Switch overrides by name, applied over the profile's values.
+    pub switches: BTreeMap<String, String>,
+}
+
+impl MethodConfig {
+    /// The profile's default configuration, with no `#version`.
+    pub fn new(profile: ProfileId) -> Self {
+        MethodConfig {
+            profile,
+            ..Default::default()
+        }
+    }
+
+    /// Sets a sampling keyword (builder style); panics on a bad value, so
+    /// only for tests and examples with known-good values.
+    pub fn with(mut self, key: &str, value: &str) -> Self {
+        self.settings
+            .set(key, value)
+            .unwrap_or_else(|e| panic!("{e}"));
+        self
+    }
+
+    /// Overrides a switch (builder style); panics on a bad value.
+    pub fn with_switch(mut self, name: &str, value: &str) -> Self {
+        self.profile
+            .switches()
+            .set(name, value)
+            .unwrap_or_else(|e| panic!("{e}"));
+        self.switches.insert(name.into(), value.into());
+        self
+    }
+
+    /// The effective switches: the profile's, then the overrides.
+    pub fn effective_switches(&self) -> Result<Switches, SwitchError> {
+        let mut sw = self.profile.switches();
+        for (k, v) in &self.switches {
+            sw.set(k, v)?;
+        }
+        Ok(sw)
+    }
+}
+
+/// Work counters of one estimate.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize)]
+pub struct Counters {
+    /// Media intervals on the view ray.
+    pub intervals: u32,
+    /// Media samples on the view ray.
+    pub samples: u64,
+    /// Media samples on shadow rays.
+    pub shadow_samples: u64,
+    /// Density-function evaluations (view and shadow rays).
+    pub density_evals: u64,
+    /// Light evaluations at lit samples (light colour and falloff).
+    pub light_evals: u64,
+    /// Shadow rays whose media were integrated.
+    pub shadow_evals: u64,
+    /// Uniform numbers drawn.
+    pub draws: u64,
+    /// Stop events (intervals under a stop rule).
+    pub stop_events: u32,
+    /// Stop events that ended at the sample cap.
+    pub capped: u32,
+}
+
+impl Counters {
+    /// All media samples, comparable to POV-Ray's "Media Samples".
+    pub fn media_samples(&self) -> u64 {
+        self.samples + self.shadow_samples
+    }
+}
+
+/// What the stop rule decided for one interval of one estimate.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct StopEvent {
+    /// Index of the interval in [`Plan::intervals`].
+    pub interval: u32,
+    /// Samples when sampling stopped.
+    pub n: u32,
+    /// Sampling stopped because the cap was reached.
+    pub capped: bool,
+    /// The interval's estimate te/n (the sample mean).
+    pub mean: [f64; 3],
+    /// The variance of the mean Va at the stop.
+    pub va: [f64; 3],
+}
+
+/// One estimate of a scene's ray.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Estimate {
+    /// Radiance the media add along the ray (POV-Ray's Te), per channel.
+    pub radiance: [f64; 3],
+    /// Transmittance exp(−Od) of the media, per channel.
+    pub transmittance: [f64; 3],
+    pub counters: Counters,
+}
+
+impl Estimate {
+    /// True when every channel of radiance and transmittance is finite.
+    pub fn is_finite(&self) -> bool {
+        self.radiance
+            .iter()
+            .chain(&self.transmittance)
+            .all(|v| v.is_finite())
+    }
+}
+
+/// Reusable buffers for estimates; keeps the per-ray path free of
+/// allocation. Stop events of the last estimate stay readable here.
+#[derive(Clone, Debug, Default)]
+pub struct Workspace {
+    f32: Buffers<f32>,
+    f64: Buffers<f64>,
+    last_f32: bool,
+}
+
+impl Workspace {
+    /// A fresh workspace.
+    pub fn new() -> Self {
+        Self::default()
+    }
+
+    /// The stop events of the last estimate.
+    pub fn stop_events(&self) -> &[StopEvent] {
+        if self.last_f32 {
+            &self.f32.stop_events
+        } else {
+            &self.f64.stop_events
+        }
+    }
+}
+
+/// A compiled (scene, configuration): ready to estimate.
+#[derive(Clone, Debug)]
+pub enum Plan {
+    /// Colour channels as 32-bit floats (`float32`).
+    F32(PlanT<f32>),
+    /// Colour channels as doubles.
+    F64(PlanT<f64>),
+}
+
+macro_rules! with_plan {
+    ($self:expr, $p:ident => $body:expr) => {
+        match $self {
+            Plan::F32($p) => $body,
+            Plan::F64($p) => $body,
+        }
+    };
+}
+
+impl Plan {
+    /// Compiles `scene` under `cfg`.
+    pub fn new(scene: &Scene, cfg: &MethodConfig) -> Result<Plan, PlanError> {
+        let sw = cfg.effective_switches()?;
+        Ok(if sw.float32 {
+            Plan::F32(PlanT::compile(scene, cfg, sw)?)
+        } else {
+            Plan::F64(PlanT::compile(scene, cfg, sw)?)
+        })
+    }
+
+    /// One estimate with uniforms from `rng`, reusing `ws`.
+    pub fn estimate<U: Uniform>(&self, rng: U, ws: &mut Workspace) -> Estimate {
+        match self {
+            Plan::F32(p) => {
+                ws.last_f32 = true;
+                run(p, rng, &mut ws.f32)
+            }
+            Plan::F64(p) => {
+                ws.last_f32 = false;
+                run(p, rng, &mut ws.f64)
+            }
+        }
+    }
+
+    /// One estimate and its stop events, allocating fresh buffers.
+    pub fn estimate_once<U: Uniform>(&self, rng: U) -> (Estimate, Vec<StopEvent>) {
+        let mut ws = Workspace::new();
+        let e = self.estimate(rng, &mut ws);
+        (e, ws.stop_events().to_vec())
+    }
+
+    /// The view ray's sampling intervals.
+    pub fn intervals(&self) -> &[intervals::IntervalSpec] {
+        with_plan!(self, p => &p.intervals)
+    }
+
+    /// The lit and unlit segments and the cone tests it took to find them.
+    pub fn layout(&self) -> &intervals::LitLayout {
+        with_plan!(self, p => &p.layout)
+    }
+
+    /// Which terms a ray evaluates.
+    pub fn work(&self) -> Work {
+        with_plan!(self, p => p.work)
+    }
+
+    /// The controlling medium's resolved settings.
+    pub fn control(&self) -> &Resolved {
+        with_plan!(self, p => &p.control)
+    }
+
+    /// Every medium's resolved settings.
+    pub fn settings(&self) -> &[Resolved] {
+        with_plan!(self, p => &p.settings)
+    }
+
+    /// The effective switches.
+    pub fn switches(&self) -> &Switches {
+        with_plan!(self, p => &p.sw)
+    }
+
+    /// The minimum aa_threshold method 3 uses.
+    pub fn aa_threshold(&self) -> f64 {
+        with_plan!(self, p => p.aa_threshold)
+    }
+
+    /// The stop rule, when max samples exceed min samples.
+    pub fn stop_rule(&self) -> Option<&stoprule::StopRule> {
+        with_plan!(self, p => p.stop.as_ref())
+    }
+
+    /// The length of the media segment.
+    pub fn depth(&self) -> f64 {
+        with_plan!(self, p => p.depth)
+    }
+}
+
+/// Why a plan could not be built.
+#[derive(Clone, Debug, PartialEq, thiserror::Error)]
+pub enum PlanError {
+    #[error("{0}")]
+    Switch(#[from] SwitchError),
+    #[error("{0}")]
+    Setup(#[from] SetupError),
+}
+
+/// Traces one ray: samples every interval with the configured method, then
+/// combines the intervals (§6.1): Te += (te_i/n_i)·e^{−Od}, Od += od_i/n_i.
+fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) -> Estimate {
+    let mut ivs = std::mem::take(&mut buf.view);
+    ivs.clear();
+    ivs.extend(
+        plan.intervals
+            .iter()
+            .map(|s| IvState::new(s.lit, s.s0, s.ds)),
+    );
+    buf.stop_events.clear();
+    let mut t = Tracer {
+        plan,
+        rng,
+        c: Counters::default(),
+        buf,
+    };
+    t.c.intervals = ivs.len() as u32;
+    if plan.control.method == Method::Adaptive {
+        for iv in ivs.iter_mut() {
+            t.adaptive_interval(Along::View, iv);
+        }
+    } else {
+        t.regular_view(&mut ivs);
+    }
+    let counters = t.c;
+    let mut od = color::Rgb::<T>::ZERO;
+    let mut te = color::Rgb::<T>::ZERO;
+    for iv in &ivs {
+        let n = 1.0 / iv.samples as f64;
+        te += iv.te.scale(n) * od.exp_neg();
+        od += iv.od.scale(n);
+    }
+    buf.view = ivs;
+    Estimate {
+        radiance: te.to_array(),
+        transmittance: od.exp_neg().to_array(),
+        counters,
+    }
+}
+
+use crate::color;

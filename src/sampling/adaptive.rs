@@ -1,0 +1,212 @@
+//! Method 3: adaptive subdivision with aa_level and aa_threshold
+//! (povray-media.md §5).
+//!
+//! Each interval is cut into sub-intervals whose end samples are shared
+//! with their neighbours. Every sub-interval takes a midpoint sample; a half
+//! recurses (at most aa_level − 1 levels) when the source terms at its ends
+//! differ by more than aa_threshold in ColourDistance. Only the source term
+//! drives subdivision, never σ_t. Draw order: the start sample, then for
+//! each sub-interval its end sample followed by its midpoints, depth first.
+//!
+//! Three layouts, chosen by the `method3` switch:
+//! - `v35` (3.5 to 3.7.0): S = max(2, ⌊min/2⌋ + 1) sub-intervals of width
+//!   1/(S+1), so the last 1/(S+1) is never sampled; leaves weigh their three
+//!   samples 1:1:1; a sub-interval is attenuated by the optical depth before
+//!   it only, exp(−od/S).
+//! - `v371` (3.7.1, 3.8): K = (min+1) div 2 sub-intervals covering the
+//!   interval, attenuated by exp(−od·dd) and by (1 − e^{−τ})/τ within.
+//! - `shared`: v371's layout and attenuation, with every sample weighted by
+//!   the length it represents (the trapezoid rule on the refined nodes), so
+//!   shared end points count once. End samples are not jittered; midpoints
+//!   jitter within their half.
+//!
+//! Under `method3_adapt_min` (the 3.6 documentation's rule), an interval
+//! whose min samples fall below it takes only the sub-interval end samples
+//! and combines them by the trapezoid rule, without midpoints.
+
+use super::profile::Method3Variant;
+use super::tracer::{Along, IvState, Tracer};
+use super::uniform::Uniform;
+use crate::color::{Channel, Rgb};
+
+/// A sample's source term C and optical depth od, both for the full
+/// interval length.
+type Pair<T> = (Rgb<T>, Rgb<T>);
+
+impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
+    /// Samples one interval with method 3 and leaves te = Σ R_k (each
+    /// attenuated), od = Σ ODR_k and samples = the sub-interval count, so
+    /// that te/samples and od/samples are the interval's estimates.
+    pub(crate) fn adaptive_interval(&mut self, along: Along, iv: &mut IvState<T>) {
+        let plan = self.plan;
+        let min = plan.control.samples_min;
+        let jitter = plan.control.jitter;
+        let variant = plan.sw.method3;
+        let refine = min >= plan.sw.method3_adapt_min;
+        let depth = plan.control.aa_level as i32 - 1;
+        match variant {
+            Method3Variant::V35 => {
+                let count = ((min as f64 / 2.0) as u32 + 1).max(2);
+                let dd = 1.0 / (count + 1) as f64;
+                let mut d0 = 0.0;
+                let r = self.draw();
+                let mut start = self.sample(along, iv, d0 + dd * jitter * (r - 0.5), true);
+                iv.te = Rgb::ZERO;
+                iv.od = Rgb::ZERO;
+                let n = 1.0 / count as f64;
+                d0 += dd;
+                for _ in 1..=count {
+                    let r = self.draw();
+                    let end = self.sample(along, iv, d0 + dd * jitter * (r - 0.5), true);
+                    let (res, odr) = if refine {
+                        self.subdivide(along, iv, d0 - dd, d0, start, end, depth)
+                    } else {
+                        trapezoid(start, end)
+                    };
+                    iv.te += res * (-iv.od).scale(n).exp();
+                    start = end;
+                    iv.od += odr;
+                    d0 += dd;
+                }
+                iv.samples = count;
+            }
+            Method3Variant::V371 | Method3Variant::Shared => {
+                let shared = variant == Method3Variant::Shared;
+                let count = min.div_ceil(2).max(1);
+                let dd = 1.0 / count as f64;
+                let u0 = if shared {
+                    0.0
+                } else {
+                    let r = self.draw();
+                    dd * jitter * (r - 0.5)
+                };
+                let mut start = self.sample(along, iv, u0, true);
+                iv.te = Rgb::ZERO;
+                iv.od = Rgb::ZERO;
+                let mut d0 = 0.0;
+                for _ in 1..=count {
+                    let d1 = d0 + dd;
+                    let u1 = if shared {
+                        d1
+                    } else {
+                        let r = self.draw();
+                        d1 + dd * jitter * (r - 0.5)
+                    };
+                    let end = self.sample(along, iv, u1, true);
+                    let (mut res, odr) = if !refine {
+                        trapezoid(start, end)
+                    } else if shared {
+                        self.subdivide_shared(along, iv, d0, d1, start, end, depth)
+                    } else {
+                        self.subdivide(along, iv, d0, d1, start, end, depth)
+                    };
+                    res *= (-iv.od).scale(dd).exp();
+                    for ch in 0..3 {
+                        let tau = odr.0[ch].to_f64();
+                        if tau != 0.0 {
+                            let x = -tau * dd;
+                            res.0[ch] =
+                                T::from_f64(res.0[ch].to_f64() * ((1.0 - x.exp()) / (tau * dd)));
+                        }
+                    }
+                    iv.te += res;
+                    start = end;
+                    iv.od += odr;
+                    d0 = d1;
+                }
+                iv.samples = count;
+            }
+        }
+    }
+
+    /// POV-Ray's recursive midpoint refinement of [a, b] (fractions of the
+    /// interval). Returns the sub-interval's mean source term and mean
+    /// optical depth (povray-media.md §5.1, `REC`).
+    #[allow(clippy::too_many_arguments)]
+    fn subdivide(
+        &mut self,
+        along: Along,
+        iv: &mut IvState<T>,
+        a: f64,
+        b: f64,
+        ca: Pair<T>,
+        cb: Pair<T>,
+        depth: i32,
+    ) -> Pair<T> {
+        let jitter = self.plan.control.jitter;
+        let threshold = self.plan.aa_threshold;
+        let mid = 0.5 * (a + b);
+        let r = self.draw();
+        let cm = self.sample(along, iv, mid + jitter * (b - a) * (r - 0.5), true);
+        if depth <= 0 {
+            return (
+                (ca.0 + cm.0 + cb.0).div_scalar(3.0),
+                (ca.1 + cm.1 + cb.1).div_scalar(3.0),
+            );
+        }
+        let (mut res, mut odr) = if ca.0.distance(cm.0) > threshold {
+            let (r2, o2) = self.subdivide(along, iv, a, mid, ca, cm, depth - 1);
+            (r2.div_scalar(2.0), o2.div_scalar(2.0))
+        } else {
+            (
+                ca.0.div_scalar(3.0) + cm.0.div_scalar(6.0),
+                ca.1.div_scalar(3.0) + cm.1.div_scalar(6.0),
+            )
+        };
+        if cm.0.distance(cb.0) > threshold {
+            let (r2, o2) = self.subdivide(along, iv, mid, b, cm, cb, depth - 1);
+            res += r2.div_scalar(2.0);
+            odr += o2.div_scalar(2.0);
+        } else {
+            res += cm.0.div_scalar(6.0) + cb.0.div_scalar(3.0);
+            odr += cm.1.div_scalar(6.0) + cb.1.div_scalar(3.0);
+        }
+        (res, odr)
+    }
+
+    /// The `shared` refinement: the same decisions as POV-Ray's, with the
+    /// midpoint jittered within the middle of [a, b] and every node weighted
+    /// by the length it stands for (trapezoid rule on [a, m] and [m, b]).
+    #[allow(clippy::too_many_arguments)]
+    fn subdivide_shared(
+        &mut self,
+        along: Along,
+        iv: &mut IvState<T>,
+        a: f64,
+        b: f64,
+        ca: Pair<T>,
+        cb: Pair<T>,
+        depth: i32,
+    ) -> Pair<T> {
+        let jitter = self.plan.control.jitter.clamp(0.0, 1.0);
+        let threshold = self.plan.aa_threshold;
+        let m = if jitter > 0.0 {
+            let r = self.draw();
+            0.5 * (a + b) + jitter * 0.5 * (b - a) * (r - 0.5)
+        } else {
+            0.5 * (a + b)
+        };
+        let cm = self.sample(along, iv, m, true);
+        let wl = (m - a) / (b - a);
+        let wr = (b - m) / (b - a);
+        let left = if depth > 0 && ca.0.distance(cm.0) > threshold {
+            self.subdivide_shared(along, iv, a, m, ca, cm, depth - 1)
+        } else {
+            trapezoid(ca, cm)
+        };
+        let right = if depth > 0 && cm.0.distance(cb.0) > threshold {
+            self.subdivide_shared(along, iv, m, b, cm, cb, depth - 1)
+        } else {
+            trapezoid(cm, cb)
+        };
+        (
+            left.0.scale(wl) + right.0.scale(wr),
+            left.1.scale(wl) + right.1.scale(wr),
+        )
+    }
+}
+
+/// The mean of two end samples.
+fn trapezoid<T: Channel>(a: Pair<T>, b: Pair<T>) -> Pair<T> {
+    ((a.0 + b.0).div_scalar(2.0), (a.1 + b.1).div_scalar(2.0))
+}

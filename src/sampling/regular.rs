@@ -1,0 +1,93 @@
+//! Methods 1 and 2: a fixed number of samples per interval, then extra
+//! random samples while the stop rule fails (povray-media.md §3.2, §4).
+//!
+//! Method 1 samples at u = r. Method 2 samples evenly at
+//! u = (j + 0.5)/n + r·jitter/n: POV-Ray's jitter only ever moves a sample
+//! forward, past the interval's end for jitter near 1 (the `jitter` switch
+//! offers a centred form bounded to the stratum). Both take one draw per
+//! sample, even at jitter 0. The extra samples of either method are
+//! uniform (method-1 style) and come only after every interval's minimum
+//! samples, interval by interval.
+
+use super::profile::JitterForm;
+use super::stoprule::variance_of_mean;
+use super::tracer::{Along, IvState, Tracer};
+use super::uniform::Uniform;
+use super::StopEvent;
+use crate::color::Channel;
+
+/// Method 2's position of sample `j` of `n` for draw `r`.
+#[inline(always)]
+pub fn even_position(j: u32, n: u32, r: f64, jitter: f64, form: JitterForm) -> f64 {
+    let n = n as f64;
+    let j = j as f64;
+    match form {
+        JitterForm::Forward => (j + 0.5) / n + (r * jitter / n),
+        JitterForm::Centred => {
+            let u = (j + 0.5 + jitter * (r - 0.5)) / n;
+            u.clamp(j / n, (j + 1.0) / n)
+        }
+    }
+}
+
+impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
+    /// Samples every view-ray interval with methods 1 or 2, then the extra
+    /// variance-driven samples.
+    pub(crate) fn regular_view(&mut self, ivs: &mut [IvState<T>]) {
+        let plan = self.plan;
+        let min = plan.control.samples_min;
+        for iv in ivs.iter_mut() {
+            for j in 0..min {
+                let u = self.regular_position(j, min);
+                self.sample(Along::View, iv, u, false);
+            }
+        }
+        let Some(rule) = plan.stop.as_ref() else {
+            return;
+        };
+        for (index, iv) in ivs.iter_mut().enumerate() {
+            let mut capped = false;
+            if iv.samples < rule.max {
+                let mut va = variance_of_mean(iv.te, iv.te2, iv.samples);
+                while !rule.satisfied(iv.samples, va) {
+                    let u = self.draw();
+                    self.sample(Along::View, iv, u, false);
+                    if rule.capped(iv.samples) {
+                        capped = true;
+                        break;
+                    }
+                    va = variance_of_mean(iv.te, iv.te2, iv.samples);
+                }
+            }
+            let n = iv.samples;
+            let va = variance_of_mean(iv.te, iv.te2, n);
+            self.stop_event(StopEvent {
+                interval: index as u32,
+                n,
+                capped,
+                mean: iv.te.scale(1.0 / n as f64).to_array(),
+                va: va.to_array(),
+            });
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn forward_jitter_moves_samples_forward_only() {
+        // jitter 1, n = 1: u in [0.5, 1.5).
+        assert_eq!(even_position(0, 1, 0.0, 1.0, JitterForm::Forward), 0.5);
+        assert!((even_position(0, 1, 0.999, 1.0, JitterForm::Forward) - 1.499).abs() < 1e-12);
+    }
+
+    #[test]
+    fn centred_jitter_stays_in_its_stratum() {
+        for &r in &[0.0, 0.25, 0.5, 0.999] {
+            let u = even_position(2, 4, r, 3.0, JitterForm::Centred);
+            assert!((0.5..=0.75).contains(&u), "{u}");
+        }
+    }
+}

@@ -1,0 +1,229 @@
+//! Vectors, rays and the container shapes a ray's media live in.
+//!
+//! A scene has one ray. The media segment is the part of that ray inside
+//! the container: a box, a sphere, or atmospheric media running from the
+//! ray start to a hit distance (povray-media.md §2.1). Geometry is always
+//! double precision, as in POV-Ray.
+
+use serde::{Deserialize, Serialize};
+use std::ops::{Add, Mul, Neg, Sub};
+
+/// A 3-vector in double precision.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(from = "[f64; 3]", into = "[f64; 3]")]
+pub struct Vec3 {
+    pub x: f64,
+    pub y: f64,
+    pub z: f64,
+}
+
+impl From<[f64; 3]> for Vec3 {
+    fn from(a: [f64; 3]) -> Self {
+        Vec3::new(a[0], a[1], a[2])
+    }
+}
+
+impl From<Vec3> for [f64; 3] {
+    fn from(v: Vec3) -> Self {
+        [v.x, v.y, v.z]
+    }
+}
+
+impl Vec3 {
+    /// A vector from its components.
+    pub const fn new(x: f64, y: f64, z: f64) -> Self {
+        Vec3 { x, y, z }
+    }
+
+    /// The dot product, summed x, y, z in that order (as POV-Ray's `VDot`).
+    #[inline(always)]
+    pub fn dot(self, o: Vec3) -> f64 {
+        self.x * o.x + self.y * o.y + self.z * o.z
+    }
+
+    /// The Euclidean length.
+    #[inline(always)]
+    pub fn length(self) -> f64 {
+        self.dot(self).sqrt()
+    }
+
+    /// This vector divided by its length. Each component is divided by the
+    /// length, as POV-Ray's `VInverseScaleEq` does.
+    #[inline(always)]
+    pub fn normalized(self) -> Vec3 {
+        let l = self.length();
+        Vec3::new(self.x / l, self.y / l, self.z / l)
+    }
+
+    /// The component for axis 0, 1 or 2.
+    #[inline(always)]
+    pub fn axis(self, i: usize) -> f64 {
+        match i {
+            0 => self.x,
+            1 => self.y,
+            _ => self.z,
+        }
+    }
+
+    /// True when every component is finite.
+    pub fn is_finite(self) -> bool {
+        self.x.is_finite() && self.y.is_finite() && self.z.is_finite()
+    }
+}
+
+impl Add for Vec3 {
+    type Output = Vec3;
+    #[inline(always)]
+    fn add(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x + o.x, self.y + o.y, self.z + o.z)
+    }
+}
+
+impl Sub for Vec3 {
+    type Output = Vec3;
+    #[inline(always)]
+    fn sub(self, o: Vec3) -> Vec3 {
+        Vec3::new(self.x - o.x, self.y - o.y, self.z - o.z)
+    }
+}
+
+impl Mul<f64> for Vec3 {
+    type Output = Vec3;
+    #[inline(always)]
+    fn mul(self, s: f64) -> Vec3 {
+        Vec3::new(self.x * s, self.y * s, self.z * s)
+    }
+}
+
+impl Neg for Vec3 {
+    type Output = Vec3;
+    #[inline(always)]
+    fn neg(self) -> Vec3 {
+        Vec3::new(-self.x, -self.y, -self.z)
+    }
+}
+
+/// A ray: origin and unit direction.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Ray {
+    pub origin: Vec3,
+    pub direction: Vec3,
+}
+
+impl Ray {
+    /// The point at distance `t` (POV-Ray's `VEvaluateRay`: o + t·d).
+    #[inline(always)]
+    pub fn at(&self, t: f64) -> Vec3 {
+        Vec3::new(
+            self.origin.x + t * self.direction.x,
+            self.origin.y + t * self.direction.y,
+            self.origin.z + t * self.direction.z,
+        )
+    }
+}
+
+/// What holds the media.
+#[derive(Clone, Debug, PartialEq)]
+pub enum Container {
+    /// An axis-aligned box with fully transmitting surfaces.
+    Box { min: Vec3, max: Vec3 },
+    /// A sphere with a fully transmitting surface.
+    Sphere { center: Vec3, radius: f64 },
+    /// Atmospheric media from the ray start to `depth`, or to the sky
+    /// (`None`), whose distance depends on the POV-Ray version.
+    Atmosphere { depth: Option<f64> },
+}
+
+/// Distances below which POV-Ray ignores an intersection on a shadow ray
+/// (`SMALL_TOLERANCE` and `SHADOW_TOLERANCE`, both 1e-3).
+pub const SHADOW_TOLERANCE: f64 = 1.0e-3;
+
+impl Container {
+    /// The parameter interval [t0, t1] of `ray` inside a box or sphere,
+    /// or `None` when the ray misses it. t0 may be negative when the ray
+    /// starts inside.
+    pub fn clip(&self, ray: &Ray) -> Option<(f64, f64)> {
+        match self {
+            Container::Box { min, max } => {
+                let mut t0 = f64::NEG_INFINITY;
+                let mut t1 = f64::INFINITY;
+                for i in 0..3 {
+                    let o = ray.origin.axis(i);
+                    let d = ray.direction.axis(i);
+                    let (lo, hi) = (min.axis(i), max.axis(i));
+                    if d == 0.0 {
+                        if o < lo || o > hi {
+                            return None;
+                        }
+                        continue;
+                    }
+                    let (a, b) = ((lo - o) / d, (hi - o) / d);
+                    let (a, b) = if a < b { (a, b) } else { (b, a) };
+                    t0 = t0.max(a);
+                    t1 = t1.min(b);
+                }
+                (t0 < t1).then_some((t0, t1))
+            }
+            Container::Sphere { center, radius } => {
+                let oc = ray.origin - *center;
+                let b = oc.dot(ray.direction);
+                let c = oc.dot(oc) - radius * radius;
+                let disc = b * b - c;
+                if disc <= 0.0 {
+                    return None;
+                }
+                let s = disc.sqrt();
+                Some((-b - s, -b + s))
+            }
+            Container::Atmosphere { .. } => Some((0.0, f64::INFINITY)),
+        }
+    }
+
+    /// Distance from `p` (inside the container) along unit `dir` to the
+    /// container's surface, for shadow rays. Atmospheres have no surface.
+    pub fn exit_distance(&self, p: Vec3, dir: Vec3) -> Option<f64> {
+        match self {
+            Container::Atmosphere { .. } => None,
+            _ => self
+                .clip(&Ray {
+                    origin: p,
+                    direction: dir,
+                })
+                .map(|(_, t1)| t1)
+                .filter(|&t| t > 0.0),
+        }
+    }
+
+    /// True when the container is atmospheric media.
+    pub fn is_atmosphere(&self) -> bool {
+        matches!(self, Container::Atmosphere { .. })
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn box_clip_gives_entry_and_exit() {
+        let b = Container::Box {
+            min: Vec3::new(-2.0, -2.0, 0.0),
+            max: Vec3::new(2.0, 2.0, 1.0),
+        };
+        let r = Ray {
+            origin: Vec3::new(0.0, 0.0, -5.0),
+            direction: Vec3::new(0.0, 0.0, 1.0),
+        };
+        assert_eq!(b.clip(&r), Some((5.0, 6.0)));
+    }
+
+    #[test]
+    fn sphere_exit_from_centre_is_radius() {
+        let s = Container::Sphere {
+            center: Vec3::new(1.0, 2.0, 3.0),
+            radius: 2.0,
+        };
+        let d = s.exit_distance(Vec3::new(1.0, 2.0, 3.0), Vec3::new(0.0, 1.0, 0.0));
+        assert_eq!(d, Some(2.0));
+    }
+}
