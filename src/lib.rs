@@ -5,8 +5,13 @@
 //! summaries → outputs. [`sampling`] is the core that every figure
 //! measures; it knows nothing of reports.
 pub mod color;
+pub mod driver;
+pub mod error;
+pub mod experiment;
 pub mod fsutil;
 pub mod input;
 pub mod replay;
+pub mod report;
 pub mod sampling;
 pub mod scene;
+pub mod stats;

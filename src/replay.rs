@@ -8,7 +8,8 @@
 //! Replay does the same: one estimate per pixel, one [`PovStream`] carried
 //! across all of them.
 
-use crate::sampling::{Plan, PovStream, Workspace};
+use crate::sampling::{MethodConfig, Plan, PlanError, PovStream, Workspace};
+use crate::scene::{Scene, Vec3};
 use std::io::Write;
 use std::path::Path;
 
@@ -41,6 +42,76 @@ pub fn replay(plan: &Plan, width: usize, height: usize) -> Image {
         pixels,
         media_samples,
     }
+}
+
+/// Replays an oracle-style render whose orthographic camera is `size`
+/// wide and high instead of a single ray: pixel (col, row) traces the
+/// scene's ray moved by x0·size along the image's right and y0·size along
+/// its up, with x0 = (col + 0.5)/w − 0.5 and y0 = ((h − 1) − (row − 0.5))/h
+/// − 0.5 as POV-Ray's orthographic camera computes them. For a ray along
+/// +z, right is +x and up is +y, as in the oracle's camera. This matters
+/// only where a sample lands exactly on a hard light edge, where the
+/// sub-nanometre offsets decide lit or unlit.
+pub fn replay_camera(
+    scene: &Scene,
+    cfg: &MethodConfig,
+    width: usize,
+    height: usize,
+    size: f64,
+) -> Result<Image, PlanError> {
+    let (right, up) = image_axes(scene.ray.direction);
+    let mut stream = PovStream::new();
+    let mut ws = Workspace::new();
+    let mut pixels = Vec::with_capacity(width * height);
+    let mut media_samples = 0;
+    let mut s = scene.clone();
+    for row in 0..height {
+        for col in 0..width {
+            let x0 = (col as f64 + 0.5) / width as f64 - 0.5;
+            let y0 = ((height - 1) as f64 - (row as f64 - 0.5)) / height as f64 - 0.5;
+            let o = scene.ray.origin;
+            s.ray.origin = Vec3::new(
+                o.x + x0 * size * right.x + y0 * size * up.x,
+                o.y + x0 * size * right.y + y0 * size * up.y,
+                o.z + x0 * size * right.z + y0 * size * up.z,
+            );
+            let plan = Plan::new(&s, cfg)?;
+            let e = plan.estimate(&mut stream, &mut ws);
+            media_samples += e.counters.media_samples();
+            pixels.push(e.radiance);
+        }
+    }
+    Ok(Image {
+        width,
+        height,
+        pixels,
+        media_samples,
+    })
+}
+
+/// Image axes for a view direction: +x and +y for +z, otherwise an
+/// orthonormal pair perpendicular to it.
+fn image_axes(d: Vec3) -> (Vec3, Vec3) {
+    if d.x == 0.0 && d.y == 0.0 {
+        return (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0));
+    }
+    let helper = if d.y.abs() < 0.9 {
+        Vec3::new(0.0, 1.0, 0.0)
+    } else {
+        Vec3::new(1.0, 0.0, 0.0)
+    };
+    let right = Vec3::new(
+        helper.y * d.z - helper.z * d.y,
+        helper.z * d.x - helper.x * d.z,
+        helper.x * d.y - helper.y * d.x,
+    )
+    .normalized();
+    let up = Vec3::new(
+        d.y * right.z - d.z * right.y,
+        d.z * right.x - d.x * right.z,
+        d.x * right.y - d.y * right.x,
+    );
+    (right, up)
 }
 
 /// POV-Ray's 16-bit encoding of a linear value (File_Gamma 1.0): in float,

@@ -72,6 +72,39 @@ impl MethodConfig {
         self
     }
 
+    /// A configuration from command-line parts: a profile name, a
+    /// `#version` (or `none`), `key=value` keyword settings and
+    /// `name=value` switch overrides. The message names what is wrong and
+    /// what is allowed.
+    pub fn from_parts(
+        profile: &str,
+        version: &str,
+        sets: &[String],
+        switches: &[String],
+    ) -> Result<Self, String> {
+        let mut cfg = MethodConfig::new(profile.parse()?);
+        cfg.pov_version = version.parse()?;
+        for s in sets {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| format!("--set `{s}`: expected KEY=VALUE, e.g. samples=2,16"))?;
+            cfg.settings
+                .set(k.trim(), v.trim())
+                .map_err(|e| e.to_string())?;
+        }
+        for s in switches {
+            let (k, v) = s
+                .split_once('=')
+                .ok_or_else(|| format!("--switch `{s}`: expected NAME=VALUE, e.g. chi2=exact"))?;
+            cfg.profile
+                .switches()
+                .set(k.trim(), v.trim())
+                .map_err(|e| e.to_string())?;
+            cfg.switches.insert(k.trim().into(), v.trim().into());
+        }
+        Ok(cfg)
+    }
+
     /// The effective switches: the profile's, then the overrides.
     pub fn effective_switches(&self) -> Result<Switches, SwitchError> {
         let mut sw = self.profile.switches();
@@ -80,6 +113,43 @@ impl MethodConfig {
         }
         Ok(sw)
     }
+}
+
+/// The effective sampling defaults of `profile` for `version`, next to the
+/// 3.6 documentation's, with each difference marked (povray-media.md §7.3).
+pub fn defaults_table(profile: ProfileId, version: PovVersion) -> String {
+    let eff = profile.defaults(version);
+    let doc = ProfileId::Doc36.defaults(version);
+    let fmt_i = |v: Option<i64>| v.map_or("-".into(), |x| x.to_string());
+    let fmt_f = |v: Option<f64>| v.map_or("-".into(), |x| format!("{x}"));
+    let rows: [(&str, String, String); 9] = [
+        ("intervals", fmt_i(eff.intervals), fmt_i(doc.intervals)),
+        (
+            "samples",
+            format!("{},{}", fmt_i(eff.samples_min), fmt_i(eff.samples_max)),
+            format!("{},{}", fmt_i(doc.samples_min), fmt_i(doc.samples_max)),
+        ),
+        ("method", fmt_i(eff.method), fmt_i(doc.method)),
+        ("aa_level", fmt_i(eff.aa_level), fmt_i(doc.aa_level)),
+        (
+            "aa_threshold",
+            fmt_f(eff.aa_threshold),
+            fmt_f(doc.aa_threshold),
+        ),
+        ("jitter", fmt_f(eff.jitter), fmt_f(doc.jitter)),
+        ("ratio", fmt_f(eff.ratio), fmt_f(doc.ratio)),
+        ("confidence", fmt_f(eff.confidence), fmt_f(doc.confidence)),
+        ("variance", fmt_f(eff.variance), fmt_f(doc.variance)),
+    ];
+    let mut out = format!(
+        "defaults for {profile}, #version {version}\n{:<14}{:<14}{:<14}\n",
+        "keyword", "effective", "3.6 docs"
+    );
+    for (k, e, d) in rows {
+        let mark = if e != d { "  <- differs" } else { "" };
+        out.push_str(&format!("{k:<14}{e:<14}{d:<14}{mark}\n"));
+    }
+    out
 }
 
 /// Work counters of one estimate.
@@ -160,6 +230,23 @@ impl Workspace {
     /// A fresh workspace.
     pub fn new() -> Self {
         Self::default()
+    }
+
+    /// Records the position (distance along the ray) of every view-ray
+    /// sample of later estimates; see [`Workspace::positions`].
+    pub fn record_positions(&mut self, on: bool) {
+        self.f32.record = on;
+        self.f64.record = on;
+    }
+
+    /// The view-ray sample positions of the last estimate, in draw order,
+    /// when recording is on.
+    pub fn positions(&self) -> &[f64] {
+        if self.last_f32 {
+            &self.f32.positions
+        } else {
+            &self.f64.positions
+        }
     }
 
     /// The stop events of the last estimate.
@@ -288,6 +375,7 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
             .map(|s| IvState::new(s.lit, s.s0, s.ds)),
     );
     buf.stop_events.clear();
+    buf.positions.clear();
     let mut t = Tracer {
         plan,
         rng,

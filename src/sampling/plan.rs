@@ -30,7 +30,7 @@ use crate::scene::{Scene, SegmentError};
 #[derive(Clone, Debug, PartialEq, thiserror::Error)]
 pub enum SetupError {
     /// A sampling keyword POV-Ray's parser rejects (POV-Ray's message).
-    #[error("{error}")]
+    #[error("{}: {error}", error.keyword())]
     Param { medium: usize, error: ParamError },
     /// The documented "Too few sampling intervals." error.
     #[error("{0}")]

@@ -65,6 +65,10 @@ pub(crate) struct Buffers<T> {
     pub shadow_specs: Vec<IntervalSpec>,
     pub stop_events: Vec<StopEvent>,
     pub sc_per_medium: Vec<Rgb<T>>,
+    /// When set, the distance along the ray of every view-ray sample is
+    /// recorded in `positions` (tests and `show --trace`).
+    pub record: bool,
+    pub positions: Vec<f64>,
 }
 
 /// Traces one ray of a plan with one uniform stream.
@@ -129,6 +133,9 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
         };
         let d0 = u * iv.ds;
         let d1 = iv.s0 + d0;
+        if self.buf.record && matches!(along, Along::View) {
+            self.buf.positions.push(d1);
+        }
         let p = ray.at(d1);
         let mut ext = Rgb::<T>::ZERO;
         let mut em = Rgb::<T>::ZERO;

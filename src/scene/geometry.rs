@@ -47,12 +47,12 @@ impl Vec3 {
         self.dot(self).sqrt()
     }
 
-    /// This vector divided by its length. Each component is divided by the
-    /// length, as POV-Ray's `VInverseScaleEq` does.
+    /// This vector divided by its length, as POV-Ray's `VNormalize` does
+    /// it: each component times the reciprocal of the length.
     #[inline(always)]
     pub fn normalized(self) -> Vec3 {
-        let l = self.length();
-        Vec3::new(self.x / l, self.y / l, self.z / l)
+        let inv = 1.0 / self.length();
+        Vec3::new(self.x * inv, self.y * inv, self.z * inv)
     }
 
     /// The component for axis 0, 1 or 2.

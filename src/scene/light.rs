@@ -133,8 +133,9 @@ impl PreparedLight {
             _ => {
                 let v = self.light.location - p;
                 let l = v.length();
+                let inv = 1.0 / l;
                 LightRay {
-                    direction: Vec3::new(v.x / l, v.y / l, v.z / l),
+                    direction: Vec3::new(v.x * inv, v.y * inv, v.z * inv),
                     distance: l,
                 }
             }

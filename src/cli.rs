@@ -1,0 +1,164 @@
+//! The command line: clap definitions only. `main.rs` parses and
+//! dispatches; the work is in the library.
+
+use clap::{Args, Parser, Subcommand};
+use std::path::PathBuf;
+
+#[derive(Parser, Debug)]
+#[command(
+    name = "mediabench",
+    version,
+    about = "Statistical test-and-benchmark harness for POV-Ray's media sampling methods",
+    long_about = "mediabench runs POV-Ray's media sampling methods 1, 2 and 3 (as the 3.6 \
+documentation describes them, and as POV-Ray 3.6.1, 3.7.0 and 3.8 really run them) over a \
+catalogue of one-ray scenes, and measures error against exact references, samples spent, run \
+time and the coverage of the chi-squared stop rule.\n\nExit codes: 0 success, 1 regression \
+found by compare, 2 bad input, 3 runtime failure."
+)]
+pub struct Cli {
+    #[command(subcommand)]
+    pub command: Command,
+}
+
+#[derive(Subcommand, Debug)]
+pub enum Command {
+    /// Run experiments and write CSV tables, charts and a report.
+    #[command(
+        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1"
+    )]
+    Run(RunArgs),
+    /// Replay POV-Ray 3.7's random stream pixel by pixel, as a real render.
+    #[command(
+        after_help = "Examples:\n  mediabench replay absemit --set method=1 --set samples=1 --pixels 64x64 --out absemit.png\n  mediabench replay spot1soft --profile pov-3.8 --pixels 32x16 --out px.csv\n  mediabench replay my-scene.toml --pov-version 3.1 --pixels 64x64"
+    )]
+    Replay(ReplayArgs),
+    /// Print the effective sampling defaults next to the 3.6 documentation's.
+    #[command(
+        after_help = "Examples:\n  mediabench defaults\n  mediabench defaults --profile pov-3.7.0 --pov-version 3.1"
+    )]
+    Defaults(DefaultsArgs),
+    /// List catalogue scenes, profiles, switches or experiments.
+    #[command(after_help = "Examples:\n  mediabench list scenes\n  mediabench list switches")]
+    List {
+        /// scenes, profiles, switches, experiments or columns
+        what: String,
+    },
+    /// Show a scene: its definition, what it needs, its plan and reference.
+    #[command(
+        after_help = "Examples:\n  mediabench show spot8\n  mediabench show my-scene.toml --profile pov-3.7.0 --set intervals=5"
+    )]
+    Show(ShowArgs),
+    /// Print the exact reference value of scenes, with its error bound.
+    #[command(
+        after_help = "Examples:\n  mediabench reference\n  mediabench reference absemit spot8 --profile pov-3.6.1"
+    )]
+    Reference(ReferenceArgs),
+}
+
+/// Options shared by commands that build one method configuration.
+#[derive(Args, Debug, Clone)]
+pub struct MethodArgs {
+    /// Behaviour profile: doc-3.6, pov-3.6.1, pov-3.7.0, pov-3.8, corrected.
+    #[arg(long, default_value = "pov-3.7.0")]
+    pub profile: String,
+    /// The scene's POV-Ray #version: 3.1, 3.5, 3.7, ... or none.
+    #[arg(long = "pov-version", default_value = "3.7")]
+    pub pov_version: String,
+    /// A sampling keyword, as in POV-Ray: intervals, samples (Min or
+    /// Min,Max), method, jitter, aa_level, aa_threshold, ratio, confidence,
+    /// variance. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// A switch override NAME=VALUE (see `mediabench list switches`).
+    /// Repeatable.
+    #[arg(long = "switch", value_name = "NAME=VALUE")]
+    pub switch: Vec<String>,
+}
+
+#[derive(Args, Debug)]
+pub struct ReplayArgs {
+    /// A catalogue scene name or a scene file.
+    pub scene: String,
+    #[command(flatten)]
+    pub method: MethodArgs,
+    /// Image size WxH; every pixel traces the scene's ray.
+    #[arg(long)]
+    pub pixels: String,
+    /// Output file: .png (16-bit RGB) or .csv (per-pixel values and codes).
+    /// Repeatable.
+    #[arg(long)]
+    pub out: Vec<PathBuf>,
+    /// Emulate the oracle's orthographic camera of this width (e.g. 1e-9):
+    /// each pixel's ray is offset as POV-Ray offsets it. Only matters where
+    /// samples land exactly on hard light edges (method 3).
+    #[arg(long = "camera-size", value_name = "SIZE")]
+    pub camera_size: Option<f64>,
+}
+
+#[derive(Args, Debug)]
+pub struct DefaultsArgs {
+    /// Behaviour profile.
+    #[arg(long, default_value = "pov-3.7.0")]
+    pub profile: String,
+    /// The scene's POV-Ray #version: 3.1, 3.5, 3.7, ... or none.
+    #[arg(long = "pov-version", default_value = "none")]
+    pub pov_version: String,
+}
+
+#[derive(Args, Debug)]
+pub struct ShowArgs {
+    /// A catalogue scene name or a scene file.
+    pub scene: String,
+    #[command(flatten)]
+    pub method: MethodArgs,
+    /// Also trace one estimate and print every sample position.
+    #[arg(long)]
+    pub trace: bool,
+}
+
+#[derive(Args, Debug)]
+pub struct ReferenceArgs {
+    /// Catalogue scene names or scene files; all catalogue scenes if none.
+    pub scenes: Vec<String>,
+    /// The profile whose physics switches apply.
+    #[arg(long, default_value = "pov-3.8")]
+    pub profile: String,
+}
+
+#[derive(Args, Debug)]
+pub struct RunArgs {
+    /// Experiment files; the embedded nightly-quick experiment if none.
+    pub experiments: Vec<PathBuf>,
+    /// Worker threads (default: all cores).
+    #[arg(long)]
+    pub threads: Option<usize>,
+    /// Master seed (overrides the experiment's).
+    #[arg(long)]
+    pub seed: Option<u64>,
+    /// Trials per cell (overrides the experiment's).
+    #[arg(long)]
+    pub trials: Option<usize>,
+    /// Only these scenes (comma-separated names).
+    #[arg(long, value_delimiter = ',')]
+    pub scenes: Vec<String>,
+    /// Only scenes with one of these tags (comma-separated).
+    #[arg(long, value_delimiter = ',')]
+    pub tags: Vec<String>,
+    /// Substitute this profile in every configuration (labels unchanged).
+    #[arg(long)]
+    pub profile: Option<String>,
+    /// Output directory (default results/<experiment>).
+    #[arg(long)]
+    pub out: Option<PathBuf>,
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use clap::CommandFactory;
+
+    #[test]
+    fn cli_definition_is_consistent() {
+        Cli::command().debug_assert();
+    }
+}

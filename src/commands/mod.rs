@@ -1,0 +1,42 @@
+//! One function per subcommand. Each returns the exit code on success.
+
+mod defaults;
+mod list;
+mod reference;
+mod replay;
+mod run;
+mod show;
+
+use crate::cli::{Command, MethodArgs};
+use anyhow::Result;
+use mediabench::error::BadInput;
+use mediabench::sampling::MethodConfig;
+
+/// Runs one subcommand.
+pub fn dispatch(cmd: Command) -> Result<u8> {
+    match cmd {
+        Command::Run(a) => run::run(a),
+        Command::Replay(a) => replay::run(a),
+        Command::Defaults(a) => defaults::run(a),
+        Command::List { what } => list::run(&what),
+        Command::Show(a) => show::run(a),
+        Command::Reference(a) => reference::run(a),
+    }
+}
+
+/// 2 for bad input anywhere in the error chain, 3 for everything else.
+pub fn exit_code(e: &anyhow::Error) -> u8 {
+    if mediabench::error::is_bad_input(e.as_ref()) {
+        2
+    } else {
+        3
+    }
+}
+
+/// Builds the method configuration the shared options describe.
+pub fn method_config(m: &MethodArgs) -> Result<MethodConfig> {
+    Ok(
+        MethodConfig::from_parts(&m.profile, &m.pov_version, &m.set, &m.switch)
+            .map_err(BadInput)?,
+    )
+}

@@ -1,0 +1,200 @@
+//! The main job: an experiment run end to end, in one direction —
+//! plan → references → trials → summaries → files — into a staging
+//! directory that replaces the results directory in one rename.
+
+use crate::experiment::runner::{self, CellInputs, CellResult, RunOptions};
+use crate::experiment::truth::{physics_key, Truth};
+use crate::experiment::{CellPlan, Experiment, RunPlan, Shard};
+use crate::report::layout::{self, RunLayout};
+use crate::report::manifest::{self, Manifest, Phases};
+use crate::report::tables;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+use std::time::Instant;
+
+/// Computes the truth of a scene under a configuration's switches.
+pub trait TruthProvider: Sync {
+    /// The reference of `scene` under the physics of `switches`.
+    fn truth(
+        &self,
+        scene: &crate::scene::Scene,
+        switches: &crate::sampling::Switches,
+    ) -> Result<Truth, String>;
+}
+
+/// How to run.
+#[derive(Clone, Debug)]
+pub struct DriverOptions {
+    pub threads: usize,
+    pub out: PathBuf,
+    pub raw: bool,
+    pub progress: bool,
+    pub shard: Option<Shard>,
+}
+
+/// What a run left behind.
+#[derive(Clone, Debug)]
+pub struct Outcome {
+    pub dir: PathBuf,
+    pub manifest: Manifest,
+    pub rows: usize,
+    pub rejected: usize,
+}
+
+/// A failure of the run itself (not of its input).
+#[derive(Debug, thiserror::Error)]
+pub enum DriverError {
+    #[error("cannot write results to {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("reference of scene {scene}: {message}")]
+    Reference { scene: String, message: String },
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DriverError + '_ {
+    move |source| DriverError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// The default number of worker threads: the machine's parallelism.
+pub fn default_threads() -> usize {
+    std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1)
+}
+
+/// Runs `experiment` and writes its results directory.
+pub fn run(
+    experiment: Experiment,
+    truths: &dyn TruthProvider,
+    opts: &DriverOptions,
+) -> Result<Outcome, DriverError> {
+    let start = Instant::now();
+    let start_unix = manifest::now_unix();
+    let mut phases = Phases::default();
+
+    let t = Instant::now();
+    let plan = RunPlan::new(experiment, opts.shard);
+    phases.plan = t.elapsed().as_secs_f64();
+
+    // References: one per (scene, physics), for the cells that will run.
+    let t = Instant::now();
+    let mut keys: BTreeMap<(usize, String), Truth> = BTreeMap::new();
+    let mut order: Vec<(usize, String)> = Vec::new();
+    for cell in &plan.cells {
+        if cell.plan().is_none() {
+            continue;
+        }
+        let sw = plan.switches(cell);
+        let key = (cell.scene, physics_key(&sw));
+        if keys.contains_key(&key) {
+            continue;
+        }
+        let scene = &plan.experiment.scenes[cell.scene];
+        let truth = truths
+            .truth(scene, &sw)
+            .map_err(|message| DriverError::Reference {
+                scene: scene.name.clone(),
+                message,
+            })?;
+        order.push(key.clone());
+        keys.insert(key, truth);
+    }
+    phases.references = t.elapsed().as_secs_f64();
+    let truth_of = |cell: &CellPlan| -> Option<Truth> {
+        cell.plan()?;
+        keys.get(&(cell.scene, physics_key(&plan.switches(cell))))
+            .cloned()
+    };
+
+    let layout = RunLayout::new(&opts.out);
+    layout.prepare().map_err(io_err(&layout.staging))?;
+    let result = (|| -> Result<(Vec<CellResult>, f64, f64), DriverError> {
+        let t = Instant::now();
+        let mut sink = tables::TrialFiles::create(&layout.staging, &plan.columns, opts.raw)
+            .map_err(io_err(&layout.staging))?;
+        let inputs = |cell: &CellPlan| CellInputs {
+            truth: truth_of(cell).map(|t| t.rgb).unwrap_or([f64::NAN; 3]),
+        };
+        let results = runner::run(
+            &plan,
+            &inputs,
+            RunOptions {
+                threads: opts.threads,
+                progress: opts.progress,
+            },
+            &mut sink,
+        )
+        .map_err(io_err(&layout.staging))?;
+        sink.finish().map_err(io_err(&layout.staging))?;
+        let trials_s = t.elapsed().as_secs_f64();
+
+        let t = Instant::now();
+        let p = layout.staged(layout::SUMMARY);
+        tables::write_summary(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
+        let p = layout.staged(layout::TIMING);
+        tables::write_timing(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
+        let rows: Vec<(String, String, Truth)> = order
+            .iter()
+            .map(|k| {
+                (
+                    plan.experiment.scenes[k.0].name.clone(),
+                    k.1.clone(),
+                    keys[k].clone(),
+                )
+            })
+            .collect();
+        let p = layout.staged(layout::REFERENCES);
+        tables::write_references(&p, &rows, &plan.columns).map_err(io_err(&p))?;
+        Ok((results, trials_s, t.elapsed().as_secs_f64()))
+    })();
+    let (results, trials_s, outputs_s) = match result {
+        Ok(r) => r,
+        Err(e) => {
+            layout.abandon();
+            return Err(e);
+        }
+    };
+    phases.trials = trials_s;
+    phases.outputs = outputs_s;
+
+    let end_unix = manifest::now_unix();
+    let m = Manifest {
+        mediabench_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: manifest::git_commit(),
+        experiment: plan.experiment.name.clone(),
+        experiment_source: plan.experiment.source.clone(),
+        experiment_hash: plan.experiment.file_hash.clone(),
+        master_seed: plan.experiment.seed,
+        trials_per_cell: plan.experiment.trials,
+        batches_per_cell: plan.experiment.batches,
+        cells: plan.cells.len(),
+        cells_total: plan.total_cells,
+        shard: plan.shard.map(|s| format!("{}/{}", s.index, s.count)),
+        threads: opts.threads,
+        host: manifest::host(),
+        raw: opts.raw,
+        start_unix,
+        end_unix,
+        wall_seconds: start.elapsed().as_secs_f64(),
+        phases,
+        peak_rss_bytes: manifest::peak_rss_bytes(),
+    };
+    let p = layout.staged(layout::MANIFEST);
+    let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
+    crate::fsutil::write_atomic(&p, &json).map_err(io_err(&p))?;
+    layout.commit().map_err(io_err(&layout.target))?;
+    let rejected = plan.cells.iter().filter(|c| c.plan().is_none()).count();
+    let _ = results;
+    Ok(Outcome {
+        dir: opts.out.clone(),
+        manifest: m,
+        rows: plan.cells.len(),
+        rejected,
+    })
+}

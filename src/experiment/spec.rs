@@ -1,0 +1,608 @@
+//! The experiment file format (TOML, unknown keys rejected), documented in
+//! docs/experiment-format.md.
+//!
+//! An experiment selects scenes by name, tag or file, lists method
+//! configurations (a profile plus overrides of any POV-Ray keyword or any
+//! switch), declares sweeps, and sets trials and the master seed. Every
+//! problem is reported with the file, line, column and field.
+
+use crate::input::{InputError, Source};
+use crate::sampling::profile::{ProfileId, SWITCHES};
+use crate::sampling::settings::{MediaSettings, KEYWORDS};
+use crate::sampling::{MethodConfig, PovVersion};
+use crate::scene::{catalogue, Scene};
+use serde::Deserialize;
+use std::collections::BTreeMap;
+use std::ops::Range;
+use std::path::{Path, PathBuf};
+use toml::Spanned;
+
+/// The file's top level.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ExperimentFile {
+    pub name: Option<Spanned<String>>,
+    pub description: Option<String>,
+    pub seed: Option<Spanned<i64>>,
+    pub trials: Option<Spanned<i64>>,
+    pub batches: Option<Spanned<i64>>,
+    /// A cap on media samples per ray for every cell; a configuration
+    /// whose bound exceeds it is rejected (status `rejected`).
+    pub max_samples_per_ray: Option<Spanned<i64>>,
+    pub scenes: Spanned<ScenesFile>,
+    #[serde(default)]
+    pub configs: Vec<Spanned<ConfigFile>>,
+    #[serde(default)]
+    pub sweeps: Vec<Spanned<SweepFile>>,
+}
+
+/// `[scenes]`: which scenes run.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ScenesFile {
+    #[serde(default)]
+    pub names: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub tags: Vec<Spanned<String>>,
+    /// Scene files, relative to the experiment file.
+    #[serde(default)]
+    pub files: Vec<Spanned<String>>,
+    #[serde(default)]
+    pub exclude: Vec<Spanned<String>>,
+    /// Every catalogue scene.
+    #[serde(default)]
+    pub all: bool,
+}
+
+/// `[[configs]]`: one labelled method configuration.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct ConfigFile {
+    pub label: Spanned<String>,
+    pub profile: Spanned<String>,
+    pub pov_version: Option<Spanned<String>>,
+    #[serde(default)]
+    pub set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    #[serde(default)]
+    pub switches: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+}
+
+/// `[[sweeps]]`: one base configuration run at several values of one
+/// keyword; each value is a configuration labelled `label/value`.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct SweepFile {
+    pub label: Spanned<String>,
+    pub profile: Spanned<String>,
+    pub pov_version: Option<Spanned<String>>,
+    #[serde(default)]
+    pub set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    #[serde(default)]
+    pub switches: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    pub keyword: Spanned<String>,
+    pub values: Spanned<Vec<Spanned<toml::Value>>>,
+}
+
+/// A configuration of an experiment.
+#[derive(Clone, Debug, PartialEq)]
+pub struct ConfigEntry {
+    /// The cell label: unique within the experiment, kept when `--profile`
+    /// substitutes the profile.
+    pub label: String,
+    pub method: MethodConfig,
+    /// The sweep this configuration belongs to and its value there.
+    pub sweep: Option<SweepPoint>,
+}
+
+/// A configuration's place in a sweep.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct SweepPoint {
+    pub id: String,
+    pub keyword: String,
+    pub value: String,
+}
+
+/// A checked experiment, ready to plan.
+#[derive(Clone, Debug)]
+pub struct Experiment {
+    pub name: String,
+    pub description: String,
+    /// Where it was read from (`<embedded: …>` for built-in ones).
+    pub source: String,
+    /// FNV-1a hash of the file's text, for the manifest.
+    pub file_hash: String,
+    pub seed: u64,
+    pub trials: usize,
+    pub batches: usize,
+    pub max_samples_per_ray: Option<u64>,
+    pub scenes: Vec<Scene>,
+    pub configs: Vec<ConfigEntry>,
+}
+
+/// Upper limits that keep a run bounded.
+pub const MAX_TRIALS: i64 = 10_000_000;
+
+fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
+    Some(s.span())
+}
+
+/// A TOML value as the text `MediaSettings::set` or `Switches::set` takes.
+fn value_text(v: &toml::Value) -> Option<String> {
+    match v {
+        toml::Value::Integer(i) => Some(i.to_string()),
+        toml::Value::Float(f) => Some(format!("{f}")),
+        toml::Value::Boolean(b) => Some(b.to_string()),
+        toml::Value::String(s) => Some(s.clone()),
+        toml::Value::Array(a) => {
+            let parts: Option<Vec<String>> = a.iter().map(value_text).collect();
+            parts.map(|p| p.join(","))
+        }
+        _ => None,
+    }
+}
+
+/// Text that is safe in a label and a file name.
+fn label_safe(s: &str) -> bool {
+    !s.is_empty()
+        && s.chars()
+            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | ',' | '/' | '+'))
+}
+
+struct Builder<'a> {
+    src: Source<'a>,
+    dir: PathBuf,
+}
+
+type Res<T> = Result<T, InputError>;
+
+impl Builder<'_> {
+    fn err<T>(
+        &self,
+        at: Option<Range<usize>>,
+        field: &str,
+        msg: impl Into<String>,
+        allowed: Option<String>,
+    ) -> Res<T> {
+        Err(self.src.error(at, field, msg, allowed))
+    }
+
+    fn method(
+        &self,
+        field: &str,
+        profile: &Spanned<String>,
+        version: &Option<Spanned<String>>,
+        set: &BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+        switches: &BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    ) -> Res<MethodConfig> {
+        let p: ProfileId = match profile.get_ref().parse() {
+            Ok(p) => p,
+            Err(_) => {
+                let allowed = ProfileId::ALL.map(|p| p.name()).join(", ");
+                return self.err(
+                    span(profile),
+                    &format!("{field}.profile"),
+                    format!("unknown profile `{}`", profile.get_ref()),
+                    Some(allowed),
+                );
+            }
+        };
+        let mut cfg = MethodConfig::new(p);
+        if let Some(v) = version {
+            cfg.pov_version = match v.get_ref().parse::<PovVersion>() {
+                Ok(v) => v,
+                Err(e) => {
+                    return self.err(
+                        span(v),
+                        &format!("{field}.pov_version"),
+                        e,
+                        Some("3.1, 3.5, 3.7, ... or none".into()),
+                    )
+                }
+            };
+        }
+        cfg.settings = self.settings(field, set)?;
+        for (k, v) in switches {
+            let key = k.get_ref();
+            let text = value_text(v.get_ref()).unwrap_or_default();
+            if let Err(e) = cfg.profile.switches().set(key, &text) {
+                return self.err(
+                    span(k),
+                    &format!("{field}.switches.{key}"),
+                    e.message,
+                    Some(e.allowed),
+                );
+            }
+            cfg.switches.insert(key.clone(), text);
+        }
+        Ok(cfg)
+    }
+
+    fn settings(
+        &self,
+        field: &str,
+        set: &BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    ) -> Res<MediaSettings> {
+        let mut s = MediaSettings::default();
+        for (k, v) in set {
+            let key = k.get_ref();
+            if !KEYWORDS.iter().any(|(kw, _)| kw == key) {
+                let allowed = KEYWORDS
+                    .iter()
+                    .map(|(k, _)| *k)
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                return self.err(
+                    span(k),
+                    &format!("{field}.set.{key}"),
+                    format!("unknown sampling keyword `{key}`"),
+                    Some(allowed),
+                );
+            }
+            let text = match value_text(v.get_ref()) {
+                Some(t) => t,
+                None => {
+                    return self.err(
+                        span(v),
+                        &format!("{field}.set.{key}"),
+                        "expected a number or an array of numbers",
+                        None,
+                    )
+                }
+            };
+            if let Err(e) = s.set(key, &text) {
+                return self.err(
+                    span(v),
+                    &format!("{field}.set.{key}"),
+                    e.message,
+                    Some(e.allowed),
+                );
+            }
+        }
+        Ok(s)
+    }
+
+    fn scenes(&self, f: &Spanned<ScenesFile>) -> Res<Vec<Scene>> {
+        let sel = f.get_ref();
+        let mut out: Vec<Scene> = Vec::new();
+        let all = catalogue::all()?;
+        let push = |out: &mut Vec<Scene>, s: Scene| {
+            if !out.iter().any(|o| o.name == s.name) {
+                out.push(s);
+            }
+        };
+        if sel.all {
+            for s in &all {
+                push(&mut out, s.clone());
+            }
+        }
+        for n in &sel.names {
+            match all.iter().find(|s| &s.name == n.get_ref()) {
+                Some(s) => push(&mut out, s.clone()),
+                None => {
+                    return self.err(
+                        span(n),
+                        "scenes.names",
+                        format!("no catalogue scene `{}`", n.get_ref()),
+                        Some(catalogue::names().join(", ")),
+                    )
+                }
+            }
+        }
+        for t in &sel.tags {
+            let matching: Vec<&Scene> = all
+                .iter()
+                .filter(|s| s.tags.contains(t.get_ref()))
+                .collect();
+            if matching.is_empty() {
+                let mut tags: Vec<&str> = all
+                    .iter()
+                    .flat_map(|s| s.tags.iter().map(String::as_str))
+                    .collect();
+                tags.sort_unstable();
+                tags.dedup();
+                return self.err(
+                    span(t),
+                    "scenes.tags",
+                    format!("no catalogue scene has tag `{}`", t.get_ref()),
+                    Some(tags.join(", ")),
+                );
+            }
+            for s in matching {
+                push(&mut out, s.clone());
+            }
+        }
+        for file in &sel.files {
+            let path = self.dir.join(file.get_ref());
+            let s = catalogue::load_file(&path)?;
+            if out.iter().any(|o| o.name == s.name) {
+                return self.err(
+                    span(file),
+                    "scenes.files",
+                    format!("a scene named `{}` is already selected", s.name),
+                    None,
+                );
+            }
+            out.push(s);
+        }
+        for x in &sel.exclude {
+            if !all.iter().any(|s| &s.name == x.get_ref())
+                && !out.iter().any(|s| &s.name == x.get_ref())
+            {
+                return self.err(
+                    span(x),
+                    "scenes.exclude",
+                    format!("no scene `{}` to exclude", x.get_ref()),
+                    None,
+                );
+            }
+            out.retain(|s| &s.name != x.get_ref());
+        }
+        if out.is_empty() {
+            return self.err(
+                span(f),
+                "scenes",
+                "the selection is empty",
+                Some("names = [...], tags = [...], files = [...] or all = true".into()),
+            );
+        }
+        Ok(out)
+    }
+}
+
+/// FNV-1a-64 of a text, as 16 hex digits.
+pub fn text_hash(text: &str) -> String {
+    let mut h: u64 = 0xCBF2_9CE4_8422_2325;
+    for &b in text.as_bytes() {
+        h ^= b as u64;
+        h = h.wrapping_mul(0x0000_0100_0000_01B3);
+    }
+    format!("{h:016x}")
+}
+
+impl Experiment {
+    /// Parses and checks an experiment. `file` names it in messages;
+    /// `dir` is where its relative scene files live.
+    pub fn parse(
+        file: &str,
+        text: &str,
+        dir: &Path,
+        default_name: &str,
+    ) -> Result<Experiment, InputError> {
+        let src = Source::new(file, text);
+        let f: ExperimentFile = toml::from_str(text).map_err(|e| src.from_toml(&e))?;
+        let b = Builder {
+            src,
+            dir: dir.to_path_buf(),
+        };
+        let name = match &f.name {
+            Some(n) if label_safe(n.get_ref()) && !n.get_ref().contains('/') => n.get_ref().clone(),
+            Some(n) => {
+                return b.err(
+                    span(n),
+                    "name",
+                    "names use letters, digits, '-', '_' and '.' only",
+                    None,
+                )
+            }
+            None => default_name.to_string(),
+        };
+        let positive =
+            |v: &Option<Spanned<i64>>, field: &str, default: i64, max: i64| -> Res<i64> {
+                match v {
+                    None => Ok(default),
+                    Some(s) if (1..=max).contains(s.get_ref()) => Ok(*s.get_ref()),
+                    Some(s) => b.err(
+                        span(s),
+                        field,
+                        format!("{} is out of range", s.get_ref()),
+                        Some(format!("an integer from 1 to {max}")),
+                    ),
+                }
+            };
+        let trials = positive(&f.trials, "trials", 256, MAX_TRIALS)? as usize;
+        let batches = positive(&f.batches, "batches", 10, 1000)? as usize;
+        let seed = match &f.seed {
+            None => 1,
+            Some(s) if *s.get_ref() >= 0 => *s.get_ref() as u64,
+            Some(s) => {
+                return b.err(
+                    span(s),
+                    "seed",
+                    "the seed must not be negative",
+                    Some("an integer >= 0".into()),
+                )
+            }
+        };
+        let max_samples_per_ray = match &f.max_samples_per_ray {
+            None => None,
+            Some(_) => {
+                Some(positive(&f.max_samples_per_ray, "max_samples_per_ray", 1, i64::MAX)? as u64)
+            }
+        };
+        let scenes = b.scenes(&f.scenes)?;
+        let mut configs: Vec<ConfigEntry> = Vec::new();
+        let check_label = |label: &Spanned<String>,
+                           field: &str,
+                           configs: &Vec<ConfigEntry>,
+                           text: &str|
+         -> Res<()> {
+            if !label_safe(text) {
+                return b.err(
+                    span(label),
+                    field,
+                    format!(
+                        "label `{text}` has characters outside letters, digits and - _ . , / +"
+                    ),
+                    None,
+                );
+            }
+            if configs.iter().any(|c| c.label == text) {
+                return b.err(
+                    span(label),
+                    field,
+                    format!("label `{text}` is used twice"),
+                    None,
+                );
+            }
+            Ok(())
+        };
+        for (i, c) in f.configs.iter().enumerate() {
+            let c = c.get_ref();
+            let field = format!("configs[{i}]");
+            check_label(
+                &c.label,
+                &format!("{field}.label"),
+                &configs,
+                c.label.get_ref(),
+            )?;
+            let method = b.method(&field, &c.profile, &c.pov_version, &c.set, &c.switches)?;
+            configs.push(ConfigEntry {
+                label: c.label.get_ref().clone(),
+                method,
+                sweep: None,
+            });
+        }
+        for (i, s) in f.sweeps.iter().enumerate() {
+            let s = s.get_ref();
+            let field = format!("sweeps[{i}]");
+            let base = b.method(&field, &s.profile, &s.pov_version, &s.set, &s.switches)?;
+            let kw = s.keyword.get_ref();
+            if !KEYWORDS.iter().any(|(k, _)| k == kw) {
+                let allowed = KEYWORDS
+                    .iter()
+                    .map(|(k, _)| *k)
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                return b.err(
+                    span(&s.keyword),
+                    &format!("{field}.keyword"),
+                    format!("unknown sampling keyword `{kw}`"),
+                    Some(allowed),
+                );
+            }
+            if s.values.get_ref().is_empty() {
+                return b.err(
+                    span(&s.values),
+                    &format!("{field}.values"),
+                    "a sweep needs at least one value",
+                    None,
+                );
+            }
+            for v in s.values.get_ref() {
+                let text = match value_text(v.get_ref()) {
+                    Some(t) => t,
+                    None => {
+                        return b.err(
+                            span(v),
+                            &format!("{field}.values"),
+                            "expected a number or an array of numbers",
+                            None,
+                        )
+                    }
+                };
+                let mut method = base.clone();
+                if let Err(e) = method.settings.set(kw, &text) {
+                    return b.err(
+                        span(v),
+                        &format!("{field}.values"),
+                        e.message,
+                        Some(e.allowed),
+                    );
+                }
+                let label = format!("{}/{}", s.label.get_ref(), text);
+                check_label(&s.label, &format!("{field}.label"), &configs, &label)?;
+                configs.push(ConfigEntry {
+                    label,
+                    method,
+                    sweep: Some(SweepPoint {
+                        id: s.label.get_ref().clone(),
+                        keyword: kw.clone(),
+                        value: text,
+                    }),
+                });
+            }
+        }
+        if configs.is_empty() {
+            return b.err(
+                Some(0..0),
+                "configs",
+                "the experiment has no [[configs]] and no [[sweeps]]",
+                None,
+            );
+        }
+        Ok(Experiment {
+            name,
+            description: f.description.clone().unwrap_or_default(),
+            source: file.to_string(),
+            file_hash: text_hash(text),
+            seed,
+            trials,
+            batches,
+            max_samples_per_ray,
+            scenes,
+            configs,
+        })
+    }
+
+    /// Reads an experiment file from disk.
+    pub fn load(path: &Path) -> Result<Experiment, InputError> {
+        let shown = path.display().to_string();
+        let text = std::fs::read_to_string(path).map_err(|e| InputError {
+            file: shown.clone(),
+            line: 0,
+            column: 0,
+            field: String::new(),
+            message: format!("cannot read the experiment file: {e}"),
+            allowed: None,
+        })?;
+        let stem = path
+            .file_stem()
+            .map(|s| s.to_string_lossy().into_owned())
+            .unwrap_or_else(|| "experiment".into());
+        let dir = path.parent().map(Path::to_path_buf).unwrap_or_default();
+        Experiment::parse(&shown, &text, &dir, &stem)
+    }
+
+    /// Substitutes `profile` in every configuration; labels stay, so runs
+    /// under two profiles have the same cells.
+    pub fn substitute_profile(&mut self, profile: ProfileId) {
+        for c in &mut self.configs {
+            c.method.profile = profile;
+            c.method
+                .switches
+                .retain(|k, _| SWITCHES.iter().any(|s| s.name == k));
+        }
+    }
+
+    /// Keeps only scenes named in `names` and (if any) tagged with one of
+    /// `tags`. An empty result is an error.
+    pub fn filter_scenes(&mut self, names: &[String], tags: &[String]) -> Result<(), String> {
+        if !names.is_empty() {
+            for n in names {
+                if !self.scenes.iter().any(|s| &s.name == n) {
+                    return Err(format!(
+                        "--scenes: `{n}` is not in experiment {} (allowed: {})",
+                        self.name,
+                        self.scenes
+                            .iter()
+                            .map(|s| s.name.as_str())
+                            .collect::<Vec<_>>()
+                            .join(", ")
+                    ));
+                }
+            }
+            self.scenes.retain(|s| names.contains(&s.name));
+        }
+        if !tags.is_empty() {
+            self.scenes
+                .retain(|s| s.tags.iter().any(|t| tags.contains(t)));
+        }
+        if self.scenes.is_empty() {
+            return Err(format!(
+                "the scene selection of experiment {} is empty after --scenes/--tags",
+                self.name
+            ));
+        }
+        Ok(())
+    }
+}

@@ -1,0 +1,386 @@
+//! Every column of every data file, with its unit and meaning. The file
+//! headers and docs/columns.md are both generated from this table, so the
+//! two cannot drift (a test checks the committed docs).
+
+use crate::experiment::Columns;
+
+/// When a column is present.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Group {
+    /// Always.
+    Always,
+    /// When the experiment has sweeps.
+    Sweeps,
+    /// When some scene has lights that scatter.
+    Lights,
+    /// When some configuration has a stop rule.
+    StopRule,
+}
+
+impl Group {
+    /// True when the group is part of the plan's column set.
+    pub fn present(self, c: &Columns) -> bool {
+        match self {
+            Group::Always => true,
+            Group::Sweeps => c.sweeps,
+            Group::Lights => c.lights,
+            Group::StopRule => c.stop_rule,
+        }
+    }
+
+    fn note(self) -> &'static str {
+        match self {
+            Group::Always => "",
+            Group::Sweeps => " (only with sweeps)",
+            Group::Lights => " (only when some scene's lights scatter)",
+            Group::StopRule => " (only when some configuration has a stop rule)",
+        }
+    }
+}
+
+/// One column.
+pub struct Column {
+    pub name: &'static str,
+    pub group: Group,
+    pub unit: &'static str,
+    pub meaning: &'static str,
+}
+
+const fn col(
+    name: &'static str,
+    group: Group,
+    unit: &'static str,
+    meaning: &'static str,
+) -> Column {
+    Column {
+        name,
+        group,
+        unit,
+        meaning,
+    }
+}
+
+use Group::*;
+
+/// summary.csv: one row per cell, deterministic.
+pub const SUMMARY: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("scene", Always, "", "scene name"),
+    col("config", Always, "", "configuration label"),
+    col(
+        "sweep_id",
+        Sweeps,
+        "",
+        "sweep the configuration belongs to; empty otherwise",
+    ),
+    col("sweep_keyword", Sweeps, "", "the keyword the sweep varies"),
+    col("sweep_value", Sweeps, "", "its value in this configuration"),
+    col("profile", Always, "", "behaviour profile"),
+    col("pov_version", Always, "", "the scene's #version (or none)"),
+    col(
+        "method",
+        Always,
+        "",
+        "sampling method 1, 2 or 3; empty when rejected",
+    ),
+    col(
+        "status",
+        Always,
+        "",
+        "ok, or rejected (the profile rejects the configuration on this scene)",
+    ),
+    col(
+        "message",
+        Always,
+        "",
+        "POV-Ray's (or the harness's) message for a rejected cell",
+    ),
+    col("trials", Always, "count", "trials run"),
+    col(
+        "nonfinite",
+        Always,
+        "count",
+        "trials with a non-finite radiance or transmittance (left out of every statistic below)",
+    ),
+    col(
+        "truth_r",
+        Always,
+        "radiance",
+        "reference value, red (green, blue follow)",
+    ),
+    col("truth_g", Always, "radiance", ""),
+    col("truth_b", Always, "radiance", ""),
+    col("mean_r", Always, "radiance", "mean estimate"),
+    col("mean_g", Always, "radiance", ""),
+    col("mean_b", Always, "radiance", ""),
+    col("bias_r", Always, "radiance", "mean − truth"),
+    col("bias_g", Always, "radiance", ""),
+    col("bias_b", Always, "radiance", ""),
+    col(
+        "bias_ci95_r",
+        Always,
+        "radiance",
+        "half-width of the 95% confidence interval of the bias: t(0.975, n−1)·std/√n",
+    ),
+    col("bias_ci95_g", Always, "radiance", ""),
+    col("bias_ci95_b", Always, "radiance", ""),
+    col(
+        "rel_bias_r",
+        Always,
+        "1",
+        "bias/truth; empty where the truth channel is 0",
+    ),
+    col("rel_bias_g", Always, "1", ""),
+    col("rel_bias_b", Always, "1", ""),
+    col("rel_bias", Always, "1", "mean over channels of |rel_bias|"),
+    col(
+        "std_r",
+        Always,
+        "radiance",
+        "standard deviation of the estimates (n − 1)",
+    ),
+    col("std_g", Always, "radiance", ""),
+    col("std_b", Always, "radiance", ""),
+    col(
+        "rmse_r",
+        Always,
+        "radiance",
+        "root mean squared error against the truth",
+    ),
+    col("rmse_g", Always, "radiance", ""),
+    col("rmse_b", Always, "radiance", ""),
+    col(
+        "rel_rmse_r",
+        Always,
+        "1",
+        "rmse/truth; empty where the truth channel is 0",
+    ),
+    col("rel_rmse_g", Always, "1", ""),
+    col("rel_rmse_b", Always, "1", ""),
+    col("rel_rmse", Always, "1", "mean over channels of rel_rmse"),
+    col(
+        "samples_mean",
+        Always,
+        "samples/ray",
+        "view-ray media samples per ray",
+    ),
+    col("samples_p50", Always, "samples/ray", "median"),
+    col("samples_p95", Always, "samples/ray", "95th percentile"),
+    col("samples_max", Always, "samples/ray", "largest"),
+    col(
+        "intervals_per_ray",
+        Always,
+        "intervals/ray",
+        "media intervals sampled on the view ray",
+    ),
+    col(
+        "density_evals_per_ray",
+        Always,
+        "evaluations/ray",
+        "density-function evaluations (view and shadow rays)",
+    ),
+    col(
+        "light_evals_per_ray",
+        Lights,
+        "evaluations/ray",
+        "light evaluations at lit samples; empty for scenes whose lights do not scatter",
+    ),
+    col(
+        "shadow_evals_per_ray",
+        Lights,
+        "rays/ray",
+        "shadow rays whose media were integrated",
+    ),
+    col(
+        "shadow_samples_per_ray",
+        Lights,
+        "samples/ray",
+        "media samples on shadow rays",
+    ),
+    col(
+        "stop_capped_share",
+        StopRule,
+        "1",
+        "share of stop events that ended at the sample cap; empty without a stop rule",
+    ),
+];
+
+/// timing.csv: measured times, apart from the deterministic data.
+pub const TIMING: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("trials", Always, "count", "trials timed"),
+    col("batches", Always, "count", "timing batches"),
+    col(
+        "ns_per_ray",
+        Always,
+        "ns",
+        "total time of the estimates / trials",
+    ),
+    col(
+        "ns_per_ray_median",
+        Always,
+        "ns",
+        "median over batches of the batch's time per ray",
+    ),
+    col(
+        "ns_per_ray_min",
+        Always,
+        "ns",
+        "fastest batch's time per ray",
+    ),
+    col(
+        "efficiency",
+        Always,
+        "1/ns",
+        "1/(mean relative MSE over channels × ns_per_ray); empty where undefined",
+    ),
+    col(
+        "batch_ns_per_ray",
+        Always,
+        "ns",
+        "each batch's time per ray, separated by ';' (for compare's Mann–Whitney test)",
+    ),
+];
+
+/// references.csv: the truth of every (scene, physics switches) pair used.
+pub const REFERENCES: &[Column] = &[
+    col("scene", Always, "", "scene name"),
+    col(
+        "physics",
+        Always,
+        "",
+        "the physics switches the truth depends on, name=value;…",
+    ),
+    col(
+        "truth_r",
+        Always,
+        "radiance",
+        "reference radiance, red (green, blue follow)",
+    ),
+    col("truth_g", Always, "radiance", ""),
+    col("truth_b", Always, "radiance", ""),
+    col(
+        "error_r",
+        Always,
+        "radiance",
+        "bound on the reference's absolute error",
+    ),
+    col("error_g", Always, "radiance", ""),
+    col("error_b", Always, "radiance", ""),
+    col(
+        "transmittance_r",
+        Always,
+        "1",
+        "exact transmittance of the whole segment",
+    ),
+    col("transmittance_g", Always, "1", ""),
+    col("transmittance_b", Always, "1", ""),
+    col("how", Always, "", "closed form, quadrature or Monte Carlo"),
+];
+
+/// trial-errors.csv: per trial, streamed in (cell, trial) order.
+pub const TRIAL_ERRORS: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("trial", Always, "index", "trial index within the cell"),
+    col(
+        "sq_err_r",
+        Always,
+        "radiance²",
+        "(estimate − truth)²; empty for a non-finite trial",
+    ),
+    col("sq_err_g", Always, "radiance²", ""),
+    col("sq_err_b", Always, "radiance²", ""),
+    col(
+        "samples",
+        Always,
+        "samples",
+        "view-ray media samples of the trial",
+    ),
+];
+
+/// trials.csv (with `--raw`): every trial's estimate and counters.
+pub const TRIALS: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("trial", Always, "index", "trial index within the cell"),
+    col("seed", Always, "", "the trial's PRNG seed"),
+    col("r", Always, "radiance", "estimate, red"),
+    col("g", Always, "radiance", ""),
+    col("b", Always, "radiance", ""),
+    col("t_r", Always, "1", "estimated transmittance, red"),
+    col("t_g", Always, "1", ""),
+    col("t_b", Always, "1", ""),
+    col("samples", Always, "samples", "view-ray media samples"),
+    col(
+        "shadow_samples",
+        Always,
+        "samples",
+        "shadow-ray media samples",
+    ),
+    col("density_evals", Always, "count", "density evaluations"),
+    col("light_evals", Always, "count", "light evaluations"),
+    col("shadow_evals", Always, "count", "shadow rays integrated"),
+    col("draws", Always, "count", "uniform numbers drawn"),
+];
+
+/// The files and their columns, in the order docs/columns.md lists them.
+pub const FILES: &[(&str, &[Column], &str)] = &[
+    (
+        "summary.csv",
+        SUMMARY,
+        "one row per cell (scene × configuration label); deterministic",
+    ),
+    (
+        "timing.csv",
+        TIMING,
+        "measured times, one row per cell that ran; not deterministic",
+    ),
+    (
+        "references.csv",
+        REFERENCES,
+        "one row per (scene, physics switches) used; deterministic",
+    ),
+    (
+        "trial-errors.csv",
+        TRIAL_ERRORS,
+        "one row per trial, in (cell, trial) order; deterministic",
+    ),
+    (
+        "trials.csv",
+        TRIALS,
+        "with --raw only: one row per trial; deterministic",
+    ),
+];
+
+/// The header names present for `cols`.
+pub fn header(list: &[Column], cols: &Columns) -> Vec<&'static str> {
+    list.iter()
+        .filter(|c| c.group.present(cols))
+        .map(|c| c.name)
+        .collect()
+}
+
+/// docs/columns.md's generated part.
+pub fn markdown() -> String {
+    let mut out = String::new();
+    for (file, list, what) in FILES {
+        out.push_str(&format!(
+            "## {file}\n\n{what}.\n\n| column | unit | meaning |\n|---|---|---|\n"
+        ));
+        for c in *list {
+            let meaning = if c.meaning.is_empty() {
+                "as above, this channel"
+            } else {
+                c.meaning
+            };
+            out.push_str(&format!(
+                "| `{}` | {} | {}{} |\n",
+                c.name,
+                c.unit,
+                meaning,
+                c.group.note()
+            ));
+        }
+        out.push('\n');
+    }
+    out
+}

@@ -1,0 +1,330 @@
+//! The CSV tables of a run: summary, timing, references, and the streamed
+//! per-trial files. Column sets come from the plan ([`super::columns`]).
+
+use super::columns::{self, header, Column};
+use super::number::{num, opt};
+use crate::experiment::runner::{CellResult, TrialRow, TrialSink};
+use crate::experiment::truth::Truth;
+use crate::experiment::{CellPlan, CellStatus, RunPlan};
+use crate::fsutil::temp_path;
+use crate::stats::CellSummary;
+use std::collections::BTreeMap;
+use std::fs::File;
+use std::io::BufWriter;
+use std::path::{Path, PathBuf};
+
+/// A CSV file written to a temporary name and renamed into place when
+/// finished.
+pub struct CsvFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    w: csv::Writer<BufWriter<File>>,
+    header: Vec<&'static str>,
+}
+
+impl CsvFile {
+    /// Creates `path` (via its temporary) with the given columns.
+    pub fn create(
+        path: &Path,
+        list: &[Column],
+        cols: &crate::experiment::Columns,
+    ) -> std::io::Result<CsvFile> {
+        let tmp = temp_path(path);
+        let mut w = csv::Writer::from_writer(BufWriter::new(File::create(&tmp)?));
+        let header = header(list, cols);
+        w.write_record(&header)?;
+        Ok(CsvFile {
+            path: path.to_path_buf(),
+            tmp,
+            w,
+            header,
+        })
+    }
+
+    /// Writes one row given as column → value; missing columns are empty.
+    pub fn row(&mut self, values: &BTreeMap<&'static str, String>) -> std::io::Result<()> {
+        let rec: Vec<&str> = self
+            .header
+            .iter()
+            .map(|h| values.get(h).map(String::as_str).unwrap_or(""))
+            .collect();
+        self.w.write_record(&rec)?;
+        Ok(())
+    }
+
+    /// Flushes, syncs and renames into place.
+    pub fn finish(self) -> std::io::Result<()> {
+        let inner = self
+            .w
+            .into_inner()
+            .map_err(|e| std::io::Error::other(e.to_string()))?;
+        let file = inner.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
+fn put3(row: &mut BTreeMap<&'static str, String>, names: [&'static str; 3], v: [f64; 3]) {
+    for (n, x) in names.into_iter().zip(v) {
+        row.insert(n, num(x));
+    }
+}
+
+fn put3o(row: &mut BTreeMap<&'static str, String>, names: [&'static str; 3], v: [Option<f64>; 3]) {
+    for (n, x) in names.into_iter().zip(v) {
+        row.insert(n, opt(x));
+    }
+}
+
+/// The identification columns of a cell's row.
+fn ident(plan: &RunPlan, cell: &CellPlan) -> BTreeMap<&'static str, String> {
+    let cfg = &plan.experiment.configs[cell.config];
+    let mut row = BTreeMap::new();
+    row.insert("cell", cell.id.clone());
+    row.insert("scene", plan.experiment.scenes[cell.scene].name.clone());
+    row.insert("config", cfg.label.clone());
+    if let Some(sw) = &cfg.sweep {
+        row.insert("sweep_id", sw.id.clone());
+        row.insert("sweep_keyword", sw.keyword.clone());
+        row.insert("sweep_value", sw.value.clone());
+    }
+    row.insert("profile", cfg.method.profile.to_string());
+    row.insert("pov_version", cfg.method.pov_version.to_string());
+    row
+}
+
+/// One summary row.
+pub fn summary_row(
+    plan: &RunPlan,
+    cell: &CellPlan,
+    result: &CellResult,
+    truth: Option<&Truth>,
+) -> BTreeMap<&'static str, String> {
+    let mut row = ident(plan, cell);
+    match (&cell.status, truth) {
+        (CellStatus::Rejected(msg), _) => {
+            row.insert("status", "rejected".into());
+            row.insert("message", msg.clone());
+        }
+        (CellStatus::Ready(p), Some(truth)) => {
+            let s = CellSummary::new(&result.acc, truth.rgb);
+            row.insert("method", p.control().method.to_string());
+            row.insert("status", "ok".into());
+            row.insert("trials", s.trials.to_string());
+            row.insert("nonfinite", s.nonfinite.to_string());
+            put3(&mut row, ["truth_r", "truth_g", "truth_b"], s.truth);
+            if s.finite > 0 {
+                put3(&mut row, ["mean_r", "mean_g", "mean_b"], s.mean);
+                put3(&mut row, ["bias_r", "bias_g", "bias_b"], s.bias);
+                put3o(
+                    &mut row,
+                    ["rel_bias_r", "rel_bias_g", "rel_bias_b"],
+                    s.rel_bias,
+                );
+                row.insert("rel_bias", opt(s.rel_bias_mean));
+                put3(&mut row, ["rmse_r", "rmse_g", "rmse_b"], s.rmse);
+                put3o(
+                    &mut row,
+                    ["rel_rmse_r", "rel_rmse_g", "rel_rmse_b"],
+                    s.rel_rmse,
+                );
+                row.insert("rel_rmse", opt(s.rel_rmse_mean));
+            }
+            if s.finite > 1 {
+                put3(
+                    &mut row,
+                    ["bias_ci95_r", "bias_ci95_g", "bias_ci95_b"],
+                    s.bias_ci,
+                );
+                put3(&mut row, ["std_r", "std_g", "std_b"], s.std);
+            }
+            row.insert("samples_mean", num(s.samples_mean));
+            row.insert("samples_p50", s.samples_p50.to_string());
+            row.insert("samples_p95", s.samples_p95.to_string());
+            row.insert("samples_max", s.samples_max.to_string());
+            row.insert("intervals_per_ray", num(s.intervals_per_ray));
+            row.insert("density_evals_per_ray", num(s.density_evals_per_ray));
+            if p.work().light_loop {
+                row.insert("light_evals_per_ray", num(s.light_evals_per_ray));
+                row.insert("shadow_evals_per_ray", num(s.shadow_evals_per_ray));
+                row.insert("shadow_samples_per_ray", num(s.shadow_samples_per_ray));
+            }
+            if p.stop_rule().is_some() && result.acc.stop_events > 0 {
+                row.insert(
+                    "stop_capped_share",
+                    num(result.acc.capped as f64 / result.acc.stop_events as f64),
+                );
+            }
+        }
+        (CellStatus::Ready(_), None) => {
+            row.insert("status", "failed".into());
+            row.insert("message", "no reference value".into());
+        }
+    }
+    row
+}
+
+/// Writes summary.csv.
+pub fn write_summary(
+    path: &Path,
+    plan: &RunPlan,
+    results: &[CellResult],
+    truth: &dyn Fn(&CellPlan) -> Option<Truth>,
+) -> std::io::Result<()> {
+    let mut f = CsvFile::create(path, columns::SUMMARY, &plan.columns)?;
+    for (cell, r) in plan.cells.iter().zip(results) {
+        f.row(&summary_row(plan, cell, r, truth(cell).as_ref()))?;
+    }
+    f.finish()
+}
+
+/// Writes timing.csv: one row per cell that ran.
+pub fn write_timing(
+    path: &Path,
+    plan: &RunPlan,
+    results: &[CellResult],
+    truth: &dyn Fn(&CellPlan) -> Option<Truth>,
+) -> std::io::Result<()> {
+    let mut f = CsvFile::create(path, columns::TIMING, &plan.columns)?;
+    for (cell, r) in plan.cells.iter().zip(results) {
+        if cell.plan().is_none() || r.batch_ns_per_ray.is_empty() {
+            continue;
+        }
+        let trials: u64 = r.batch_trials.iter().sum();
+        let total: f64 = r
+            .batch_ns_per_ray
+            .iter()
+            .zip(&r.batch_trials)
+            .map(|(ns, t)| ns * *t as f64)
+            .sum();
+        let ns = total / trials as f64;
+        let mut sorted = r.batch_ns_per_ray.clone();
+        sorted.sort_by(f64::total_cmp);
+        let median = if sorted.len() % 2 == 1 {
+            sorted[sorted.len() / 2]
+        } else {
+            0.5 * (sorted[sorted.len() / 2 - 1] + sorted[sorted.len() / 2])
+        };
+        let mut row = BTreeMap::new();
+        row.insert("cell", cell.id.clone());
+        row.insert("trials", trials.to_string());
+        row.insert("batches", r.batch_ns_per_ray.len().to_string());
+        row.insert("ns_per_ray", num(ns));
+        row.insert("ns_per_ray_median", num(median));
+        row.insert("ns_per_ray_min", num(sorted[0]));
+        if let Some(t) = truth(cell) {
+            row.insert(
+                "efficiency",
+                opt(CellSummary::new(&r.acc, t.rgb).efficiency(ns)),
+            );
+        }
+        row.insert(
+            "batch_ns_per_ray",
+            r.batch_ns_per_ray
+                .iter()
+                .map(|x| num(*x))
+                .collect::<Vec<_>>()
+                .join(";"),
+        );
+        f.row(&row)?;
+    }
+    f.finish()
+}
+
+/// Writes references.csv from (scene, physics, truth) rows.
+pub fn write_references(
+    path: &Path,
+    rows: &[(String, String, Truth)],
+    cols: &crate::experiment::Columns,
+) -> std::io::Result<()> {
+    let mut f = CsvFile::create(path, columns::REFERENCES, cols)?;
+    for (scene, physics, t) in rows {
+        let mut row = BTreeMap::new();
+        row.insert("scene", scene.clone());
+        row.insert("physics", physics.clone());
+        put3(&mut row, ["truth_r", "truth_g", "truth_b"], t.rgb);
+        put3(&mut row, ["error_r", "error_g", "error_b"], t.error);
+        put3(
+            &mut row,
+            ["transmittance_r", "transmittance_g", "transmittance_b"],
+            t.transmittance,
+        );
+        row.insert("how", t.how.clone());
+        f.row(&row)?;
+    }
+    f.finish()
+}
+
+/// Streams trial-errors.csv (always) and trials.csv (with `--raw`).
+pub struct TrialFiles {
+    errors: CsvFile,
+    raw: Option<CsvFile>,
+}
+
+impl TrialFiles {
+    /// Creates the files in `dir`.
+    pub fn create(
+        dir: &Path,
+        cols: &crate::experiment::Columns,
+        raw: bool,
+    ) -> std::io::Result<TrialFiles> {
+        Ok(TrialFiles {
+            errors: CsvFile::create(
+                &dir.join(super::layout::TRIAL_ERRORS),
+                columns::TRIAL_ERRORS,
+                cols,
+            )?,
+            raw: if raw {
+                Some(CsvFile::create(
+                    &dir.join(super::layout::TRIALS),
+                    columns::TRIALS,
+                    cols,
+                )?)
+            } else {
+                None
+            },
+        })
+    }
+
+    /// Finishes both files.
+    pub fn finish(self) -> std::io::Result<()> {
+        self.errors.finish()?;
+        if let Some(r) = self.raw {
+            r.finish()?;
+        }
+        Ok(())
+    }
+}
+
+impl TrialSink for TrialFiles {
+    fn cell(&mut self, cell: &CellPlan, rows: &[TrialRow]) -> std::io::Result<()> {
+        for r in rows {
+            let mut row = BTreeMap::new();
+            row.insert("cell", cell.id.clone());
+            row.insert("trial", r.trial.to_string());
+            if r.estimate.is_finite() {
+                put3(&mut row, ["sq_err_r", "sq_err_g", "sq_err_b"], r.sq_err);
+            }
+            row.insert("samples", r.estimate.counters.samples.to_string());
+            self.errors.row(&row)?;
+            if let Some(raw) = self.raw.as_mut() {
+                let e = &r.estimate;
+                let mut row = BTreeMap::new();
+                row.insert("cell", cell.id.clone());
+                row.insert("trial", r.trial.to_string());
+                row.insert("seed", r.seed.to_string());
+                put3(&mut row, ["r", "g", "b"], e.radiance);
+                put3(&mut row, ["t_r", "t_g", "t_b"], e.transmittance);
+                let c = &e.counters;
+                row.insert("samples", c.samples.to_string());
+                row.insert("shadow_samples", c.shadow_samples.to_string());
+                row.insert("density_evals", c.density_evals.to_string());
+                row.insert("light_evals", c.light_evals.to_string());
+                row.insert("shadow_evals", c.shadow_evals.to_string());
+                row.insert("draws", c.draws.to_string());
+                raw.row(&row)?;
+            }
+        }
+        Ok(())
+    }
+}

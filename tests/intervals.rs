@@ -1,0 +1,139 @@
+//! Interval construction (povray-media.md §2.2 to §2.4).
+mod common;
+
+use common::{config, plan, scene};
+use mediabench::sampling::plan::SetupError;
+use mediabench::sampling::{Plan, PlanError, ProfileId};
+
+#[test]
+fn spot8_with_five_intervals_makes_seventeen_under_the_code() {
+    // Eight hard spotlights: 8 lit and 9 unlit segments. From 3.5 on,
+    // N = max(intervals, segments) = 17 and no error (§2.4,
+    // povray-370-observed.md §1).
+    let s = scene("spot8");
+    for p in [ProfileId::Pov361, ProfileId::Pov370, ProfileId::Pov38] {
+        let pl = plan(
+            &s,
+            &config(p, &[("intervals", "5"), ("method", "1"), ("samples", "1")]),
+        );
+        assert_eq!(pl.layout().segments.len(), 17, "{p}");
+        assert_eq!(pl.intervals().len(), 17, "{p}");
+        let lit = pl.intervals().iter().filter(|i| i.lit).count();
+        assert_eq!(lit, 8, "{p}");
+    }
+}
+
+#[test]
+fn spot8_with_five_intervals_is_the_documented_error_under_doc_36() {
+    let s = scene("spot8");
+    match Plan::new(&s, &config(ProfileId::Doc36, &[("intervals", "5")])) {
+        Err(PlanError::Setup(SetupError::TooFewIntervals(e))) => {
+            assert_eq!((e.segments, e.intervals), (17, 5));
+            assert!(e.to_string().starts_with("Too few sampling intervals."));
+        }
+        other => panic!("expected the documented error, got {other:?}"),
+    }
+    // Enough intervals: no error.
+    assert!(Plan::new(&s, &config(ProfileId::Doc36, &[("intervals", "17")])).is_ok());
+}
+
+#[test]
+fn spot8_lit_segments_are_the_cones() {
+    // Each cone: |z − (k + 0.5)| ≤ 3·tan 5° = 0.26247.
+    let s = scene("spot8");
+    let pl = plan(&s, &config(ProfileId::Pov38, &[]));
+    let lit: Vec<_> = pl.layout().segments.iter().filter(|s| s.lit).collect();
+    let half = 3.0 * 5f64.to_radians().tan();
+    for (k, seg) in lit.iter().enumerate() {
+        let c = k as f64 + 0.5;
+        assert!((seg.s0 - (c - half)).abs() < 1e-12 && (seg.s1 - (c + half)).abs() < 1e-12);
+    }
+}
+
+/// Interval counts per segment of spot1soft (unlit, lit, unlit).
+fn split(intervals: &str, ratio: &str) -> Vec<usize> {
+    let pl = plan(
+        &scene("spot1soft"),
+        &config(
+            ProfileId::Pov38,
+            &[("intervals", intervals), ("ratio", ratio)],
+        ),
+    );
+    let segs = &pl.layout().segments;
+    segs.iter()
+        .map(|s| {
+            pl.intervals()
+                .iter()
+                .filter(|i| i.s0 >= s.s0 - 1e-12 && i.s1 <= s.s1 + 1e-12)
+                .count()
+        })
+        .collect()
+}
+
+#[test]
+fn worked_ratio_splits() {
+    // n_i = ⌊w_i/Σw·N⌋ + 1, capped at remaining − cnt + i + 1 (§2.3).
+    // ratio 0.9, N = 10: Σw = 1.1; 1, then ⌊8.18⌋+1 = 9 capped at 8, then 1.
+    assert_eq!(split("10", "0.9"), vec![1, 8, 1]);
+    // ratio 0.9, N = 20: 2, then 17 (cap 17), then ⌊1.82⌋+1 = 2 capped at 1.
+    assert_eq!(split("20", "0.9"), vec![2, 17, 1]);
+    // ratio 0.5, N = 10: Σw = 1.5; 4, 4, then 4 capped at 2: the cap makes
+    // the split asymmetric although the weights are equal.
+    assert_eq!(split("10", "0.5"), vec![4, 4, 2]);
+    // intervals 1: raised to the 3 segments, one each.
+    assert_eq!(split("1", "0.9"), vec![1, 1, 1]);
+}
+
+#[test]
+fn constant_unlit_media_get_one_interval_except_in_36() {
+    // The single-interval shortcut (§2.3) is dead code in 3.6.
+    let s = scene("absemit");
+    let cfg = |p| config(p, &[("method", "1"), ("samples", "1"), ("intervals", "10")]);
+    assert_eq!(plan(&s, &cfg(ProfileId::Pov370)).intervals().len(), 1);
+    assert_eq!(plan(&s, &cfg(ProfileId::Pov38)).intervals().len(), 1);
+    let p36 = plan(&s, &cfg(ProfileId::Pov361));
+    assert_eq!(p36.intervals().len(), 10);
+    // and 3.6 flags them lit although no light reaches them.
+    assert!(p36.intervals().iter().all(|i| i.lit));
+    // A density (even constant-valued) disables the shortcut.
+    assert_eq!(
+        plan(&scene("grad"), &cfg(ProfileId::Pov38))
+            .intervals()
+            .len(),
+        10
+    );
+}
+
+#[test]
+fn the_36_lit_interval_bug_keeps_missed_cones() {
+    // A spotlight aimed away from the ray: 3.7+ builds one unlit segment;
+    // 3.6 keeps the light with a zero-length lit segment at 0.
+    let s = common::scene_from(
+        r#"
+        [ray]
+        origin = [0, 0, -5]
+        direction = [0, 0, 1]
+        [container]
+        shape = "box"
+        min = [-2, -2, 0]
+        max = [2, 2, 1]
+        [[media]]
+        scattering = { type = 1, color = 0.5 }
+        [[lights]]
+        type = "spot"
+        location = [0, 3, 0.5]
+        point_at = [0, 6, 0.5]
+        radius = 5
+        falloff = 5
+        "#,
+    );
+    let cfg = |p| config(p, &[("method", "1"), ("samples", "1"), ("intervals", "4")]);
+    let p38 = plan(&s, &cfg(ProfileId::Pov38));
+    assert_eq!(p38.layout().segments.len(), 1);
+    assert!(!p38.layout().segments[0].lit);
+    let p36 = plan(&s, &cfg(ProfileId::Pov361));
+    let segs = &p36.layout().segments;
+    assert_eq!(segs.len(), 2);
+    assert!(segs[0].lit && segs[0].s0 == 0.0 && segs[0].s1 == 0.0);
+    assert!(!segs[1].lit);
+}
