@@ -150,6 +150,13 @@ pub struct RunArgs {
     /// Output directory (default results/<experiment>).
     #[arg(long)]
     pub out: Option<PathBuf>,
+    /// Also write every trial's estimate and counters to trials.csv.
+    #[arg(long)]
+    pub raw: bool,
+    /// Run only the I-th of N deterministic parts of the cells (1-based),
+    /// e.g. 2/4; combine the parts with `mediabench merge`.
+    #[arg(long, value_name = "I/N")]
+    pub shard: Option<String>,
 }
 
 #[cfg(test)]

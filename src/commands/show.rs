@@ -11,6 +11,7 @@ use mediabench::scene::catalogue;
 pub fn run(a: ShowArgs) -> Result<u8> {
     let scene = catalogue::resolve(&a.scene)?;
     let cfg = method_config(&a.method)?;
+    let plan = Plan::new(&scene, &cfg).map_err(|e| BadInput(format!("{}: {e}", scene.name)))?;
     println!("scene        {}", scene.name);
     println!("description  {}", scene.description);
     println!("tags         {}", scene.tags.join(", "));
@@ -18,7 +19,6 @@ pub fn run(a: ShowArgs) -> Result<u8> {
     println!("media        {}", scene.media.len());
     println!("lights       {}", scene.lights.len());
     println!("needs        {:?}", scene.needs());
-    let plan = Plan::new(&scene, &cfg).map_err(|e| BadInput(format!("{}: {e}", scene.name)))?;
     let c = plan.control();
     println!(
         "profile      {} (#version {})",
