@@ -48,6 +48,16 @@ pub enum Command {
         after_help = "Examples:\n  mediabench show spot8\n  mediabench show my-scene.toml --profile pov-3.7.0 --set intervals=5"
     )]
     Show(ShowArgs),
+    /// Merge the shards of a run (`run --shard I/N`) into one results directory.
+    #[command(after_help = "Examples:\n  mediabench merge results/s1 results/s2 results/s3 --out results/nightly\n\nEvery shard must come from the same experiment, seed, trials and binary; the merged\nsummary.csv, coverage.csv and trial-errors.csv equal those of one unsharded run byte for byte.")]
+    Merge {
+        /// The shard directories, in any order.
+        #[arg(required = true)]
+        dirs: Vec<PathBuf>,
+        /// Where to write the merged results.
+        #[arg(long)]
+        out: PathBuf,
+    },
     /// Print the exact reference value of scenes, with its error bound.
     #[command(
         after_help = "Examples:\n  mediabench reference\n  mediabench reference absemit spot8 --profile pov-3.6.1"

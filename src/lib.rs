@@ -10,6 +10,7 @@ pub mod error;
 pub mod experiment;
 pub mod fsutil;
 pub mod input;
+pub mod merge;
 pub mod replay;
 pub mod report;
 pub mod sampling;

@@ -21,6 +21,14 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
         Command::List { what } => list::run(&what),
         Command::Show(a) => show::run(a),
         Command::Reference(a) => reference::run(a),
+        Command::Merge { dirs, out } => {
+            let m = mediabench::merge::merge(&dirs, &out).map_err(|e| match e {
+                mediabench::merge::MergeError::Input(msg) => anyhow::Error::new(BadInput(msg)),
+                other => anyhow::Error::new(other),
+            })?;
+            println!("merged {} shards: {} cells -> {}", dirs.len(), m.cells, out.display());
+            Ok(0)
+        }
     }
 }
 

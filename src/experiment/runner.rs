@@ -53,6 +53,9 @@ pub struct CellInputs {
     pub truth: [f64; 3],
 }
 
+/// Untimed estimates before a cell's first timing batch.
+const WARM_UP: u64 = 4;
+
 /// Runs the trials of one cell.
 fn run_cell(plan: &RunPlan, cell: &CellPlan, inputs: &CellInputs) -> (CellResult, Vec<TrialRow>) {
     let mut result = CellResult::default();
@@ -64,6 +67,11 @@ fn run_cell(plan: &RunPlan, cell: &CellPlan, inputs: &CellInputs) -> (CellResult
     let batches = (plan.experiment.batches as u64).min(trials).max(1);
     let mut ws = Workspace::new();
     let mut estimates: Vec<Estimate> = Vec::new();
+    // Warm caches and the workspace before timing; these estimates use
+    // their own seeds and are discarded, so the data do not depend on them.
+    for k in 0..WARM_UP.min(trials) {
+        p.estimate(Seeded::new(trial_seed(!cell.seed, k)), &mut ws);
+    }
     rows.reserve(trials as usize);
     for b in 0..batches {
         let lo = trials * b / batches;

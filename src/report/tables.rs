@@ -231,12 +231,15 @@ pub fn write_timing(
     f.finish()
 }
 
-/// Writes references.csv from (scene, physics, truth) rows.
+/// Writes references.csv from (scene, physics, truth) rows, sorted by
+/// (scene, physics) so that the shards of a run merge by sorted union.
 pub fn write_references(
     path: &Path,
     rows: &[(String, String, Truth)],
     cols: &crate::experiment::Columns,
 ) -> std::io::Result<()> {
+    let mut rows: Vec<&(String, String, Truth)> = rows.iter().collect();
+    rows.sort_by(|a, b| (&a.0, &a.1).cmp(&(&b.0, &b.1)));
     let mut f = CsvFile::create(path, columns::REFERENCES, cols)?;
     for (scene, physics, t) in rows {
         let mut row = BTreeMap::new();

@@ -1,0 +1,251 @@
+//! Merging the shards of a run (`mediabench run --shard I/N`) back into the
+//! single-machine result.
+//!
+//! Shard I of N owns the cells whose unsharded index is ≡ I−1 (mod N), in
+//! index order, so the k-th cell of shard I is cell (I−1) + k·N. Merging
+//! interleaves the per-cell rows back into index order; the result is byte
+//! for byte what one unsharded run with the same binary writes. The
+//! references table is sorted by (scene, physics), so its merge is a sorted
+//! union.
+
+use crate::report::layout;
+use crate::report::manifest::Manifest;
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+/// Why shards cannot be merged.
+#[derive(Debug, thiserror::Error)]
+pub enum MergeError {
+    /// The directories do not form one complete set of shards.
+    #[error("{0}")]
+    Input(String),
+    /// Reading or writing failed.
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> MergeError + '_ {
+    move |source| MergeError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// One shard's directory and manifest.
+struct ShardDir {
+    dir: PathBuf,
+    manifest: Manifest,
+    index: usize,
+    count: usize,
+}
+
+fn read_shard(dir: &Path) -> Result<ShardDir, MergeError> {
+    let p = dir.join(layout::MANIFEST);
+    let text = std::fs::read_to_string(&p).map_err(io(&p))?;
+    let manifest: Manifest = serde_json::from_str(&text)
+        .map_err(|e| MergeError::Input(format!("{}: not a mediabench manifest: {e}", p.display())))?;
+    let shard = manifest.shard.clone().ok_or_else(|| {
+        MergeError::Input(format!("{}: not a shard (run with --shard I/N)", dir.display()))
+    })?;
+    let (i, n) = shard
+        .split_once('/')
+        .and_then(|(i, n)| Some((i.parse().ok()?, n.parse().ok()?)))
+        .ok_or_else(|| MergeError::Input(format!("{}: bad shard `{shard}`", p.display())))?;
+    Ok(ShardDir {
+        dir: dir.to_path_buf(),
+        manifest,
+        index: i,
+        count: n,
+    })
+}
+
+/// A CSV file split into its header and per-cell blocks of lines (a block
+/// is the consecutive lines whose first field is the same cell).
+struct Blocks {
+    header: String,
+    blocks: Vec<Vec<String>>,
+}
+
+fn read_blocks(path: &Path) -> Result<Option<Blocks>, MergeError> {
+    if !path.exists() {
+        return Ok(None);
+    }
+    let text = std::fs::read_to_string(path).map_err(io(path))?;
+    let mut lines = text.lines();
+    let header = lines.next().unwrap_or_default().to_string();
+    let mut blocks: Vec<Vec<String>> = Vec::new();
+    let mut last: Option<String> = None;
+    for line in lines {
+        let cell = first_field(line);
+        if last.as_deref() != Some(cell.as_str()) {
+            blocks.push(Vec::new());
+            last = Some(cell);
+        }
+        blocks.last_mut().expect("pushed").push(line.to_string());
+    }
+    Ok(Some(Blocks { header, blocks }))
+}
+
+/// The first CSV field of a line (cell ids may be quoted).
+fn first_field(line: &str) -> String {
+    let mut rdr = csv::ReaderBuilder::new().has_headers(false).from_reader(line.as_bytes());
+    rdr.records()
+        .next()
+        .and_then(|r| r.ok())
+        .and_then(|r| r.get(0).map(str::to_string))
+        .unwrap_or_default()
+}
+
+/// Merges complete shard directories into `out` (written atomically).
+pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
+    if dirs.is_empty() {
+        return Err(MergeError::Input("no shard directories given".into()));
+    }
+    let mut shards = dirs.iter().map(|d| read_shard(d)).collect::<Result<Vec<_>, _>>()?;
+    shards.sort_by_key(|s| s.index);
+    let n = shards[0].count;
+    let first = &shards[0].manifest;
+    for s in &shards {
+        let m = &s.manifest;
+        if s.count != n || m.experiment_hash != first.experiment_hash || m.mediabench_version != first.mediabench_version || m.master_seed != first.master_seed || m.trials_per_cell != first.trials_per_cell {
+            return Err(MergeError::Input(format!(
+                "{} does not belong with {}: shards must come from one experiment, seed, trials and mediabench version",
+                s.dir.display(),
+                shards[0].dir.display()
+            )));
+        }
+    }
+    let indices: Vec<usize> = shards.iter().map(|s| s.index).collect();
+    if indices != (1..=n).collect::<Vec<_>>() {
+        return Err(MergeError::Input(format!("shards of {n} needed, got {indices:?}")));
+    }
+    let total = first.cells_total;
+    let staging = layout::RunLayout::new(out);
+    staging.prepare().map_err(io(&staging.staging))?;
+    let result = (|| -> Result<(), MergeError> {
+        for file in [layout::SUMMARY, layout::TIMING, layout::TRIAL_ERRORS, layout::COVERAGE, layout::TRIALS] {
+            interleave(&shards, file, total, &staging.staged(file))?;
+        }
+        union_sorted(&shards, layout::REFERENCES, &staging.staged(layout::REFERENCES))
+    })();
+    if let Err(e) = result {
+        staging.abandon();
+        return Err(e);
+    }
+    let mut m = first.clone();
+    m.shard = None;
+    m.cells = shards.iter().map(|s| s.manifest.cells).sum();
+    m.start_unix = shards.iter().map(|s| s.manifest.start_unix).fold(f64::INFINITY, f64::min);
+    m.end_unix = shards.iter().map(|s| s.manifest.end_unix).fold(0.0, f64::max);
+    m.wall_seconds = shards.iter().map(|s| s.manifest.wall_seconds).fold(0.0, f64::max);
+    m.peak_rss_bytes = shards.iter().filter_map(|s| s.manifest.peak_rss_bytes).max();
+    m.host = shards.iter().map(|s| s.manifest.host.clone()).collect::<Vec<_>>().join(",");
+    let p = staging.staged(layout::MANIFEST);
+    crate::fsutil::write_atomic(&p, &serde_json::to_vec_pretty(&m).expect("serialises")).map_err(io(&p))?;
+    staging.commit().map_err(io(out))?;
+    Ok(m)
+}
+
+/// Interleaves the per-cell blocks of `file` from every shard into cell
+/// index order. Files that no shard has are skipped; a file some shards
+/// lack is an error.
+fn interleave(shards: &[ShardDir], file: &str, total: usize, out: &Path) -> Result<(), MergeError> {
+    let parts: Vec<Option<Blocks>> = shards
+        .iter()
+        .map(|s| read_blocks(&s.dir.join(file)))
+        .collect::<Result<_, _>>()?;
+    if parts.iter().all(Option::is_none) {
+        return Ok(());
+    }
+    if parts.iter().any(Option::is_none) {
+        return Err(MergeError::Input(format!("{file} is missing from some shards")));
+    }
+    let parts: Vec<Blocks> = parts.into_iter().map(Option::unwrap).collect();
+    let header = &parts[0].header;
+    if parts.iter().any(|p| &p.header != header) {
+        return Err(MergeError::Input(format!("{file} has different columns in different shards")));
+    }
+    let n = shards.len();
+    // Cells absent from a file (timing.csv skips rejected cells) are found
+    // by their id in summary.csv's block order; here every shard's blocks
+    // are in its own cell order, so walk the cell indices and take the
+    // next block of the owning shard when its cell id matches.
+    let ids = cell_ids(shards)?;
+    let mut next = vec![0usize; n];
+    let mut text = String::with_capacity(1 << 16);
+    text.push_str(header);
+    text.push('\n');
+    for (index, id) in ids.iter().enumerate().take(total) {
+        let s = index % n;
+        let part = &parts[s];
+        if let Some(block) = part.blocks.get(next[s]) {
+            if first_field(&block[0]) == *id {
+                for line in block {
+                    text.push_str(line);
+                    text.push('\n');
+                }
+                next[s] += 1;
+            }
+        }
+    }
+    for (s, part) in parts.iter().enumerate() {
+        if next[s] != part.blocks.len() {
+            return Err(MergeError::Input(format!(
+                "{file} of {} has rows for cells the shard does not own",
+                shards[s].dir.display()
+            )));
+        }
+    }
+    crate::fsutil::write_atomic(out, text.as_bytes()).map_err(io(out))
+}
+
+/// The cell id of every unsharded cell index, from the shards' summaries.
+fn cell_ids(shards: &[ShardDir]) -> Result<Vec<String>, MergeError> {
+    let n = shards.len();
+    let mut per: Vec<Vec<String>> = Vec::new();
+    for s in shards {
+        let b = read_blocks(&s.dir.join(layout::SUMMARY))?
+            .ok_or_else(|| MergeError::Input(format!("{}: no summary.csv", s.dir.display())))?;
+        per.push(b.blocks.iter().map(|bl| first_field(&bl[0])).collect());
+    }
+    let total: usize = per.iter().map(Vec::len).sum();
+    let mut ids = Vec::with_capacity(total);
+    for index in 0..total {
+        let (s, k) = (index % n, index / n);
+        let id = per[s].get(k).cloned().ok_or_else(|| {
+            MergeError::Input(format!("{}: summary.csv has too few cells", shards[s].dir.display()))
+        })?;
+        ids.push(id);
+    }
+    Ok(ids)
+}
+
+/// Merges a table sorted by its full line: the sorted union of all shards'
+/// rows.
+fn union_sorted(shards: &[ShardDir], file: &str, out: &Path) -> Result<(), MergeError> {
+    let mut header = None;
+    let mut rows: BTreeMap<String, ()> = BTreeMap::new();
+    for s in shards {
+        let p = s.dir.join(file);
+        let text = std::fs::read_to_string(&p).map_err(io(&p))?;
+        let mut lines = text.lines();
+        let h = lines.next().unwrap_or_default().to_string();
+        if header.get_or_insert(h.clone()) != &h {
+            return Err(MergeError::Input(format!("{file} has different columns in different shards")));
+        }
+        for l in lines {
+            rows.insert(l.to_string(), ());
+        }
+    }
+    let mut text = header.unwrap_or_default();
+    text.push('\n');
+    for r in rows.keys() {
+        text.push_str(r);
+        text.push('\n');
+    }
+    crate::fsutil::write_atomic(out, text.as_bytes()).map_err(io(out))
+}
