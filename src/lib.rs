@@ -7,6 +7,7 @@
 pub mod color;
 pub mod fsutil;
 pub mod input;
+pub mod reference;
 pub mod replay;
 pub mod sampling;
 pub mod scene;

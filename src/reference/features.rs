@@ -1,0 +1,473 @@
+//! Where the reference integrands have kinks and jumps, and bounds on the
+//! densities over a stretch of line (povray-media.md §3.1 step 2 for the
+//! density model; scene/density.rs for each pattern's definition).
+//!
+//! Along a line p(t) = o + t·d a density's pattern point is affine in t,
+//! q(t) = q₀ + t·q₁, so every pattern's features are found in closed form:
+//!
+//! | pattern | breakpoints in t |
+//! |---|---|
+//! | gradient | r = q·v crossing 1, 2, 3, … (wrap), 0, −1.00001k and −1.00001k − 1 (POV-Ray's ramp_wave) |
+//! | spherical | |q| = 1, and the closest approach to the centre (the cusp) |
+//! | linear | the clip at 0 |
+//! | gaussian | the closest approach and ±1, 2, 4, 8 widths from it |
+//! | bands | every half period |
+//! | noise | every lattice plane (C² joins) |
+//! | step | the six slab planes |
+//! | shell | |q| = radius ± thickness/2 |
+//! | checker | every integer plane |
+//!
+//! [`Far`] says how a density behaves far along the line, so that a very
+//! long ray need not enumerate one breakpoint per period.
+
+use crate::scene::density::{Density, Pattern};
+use crate::scene::geometry::Vec3;
+
+/// A density seen along one line.
+#[derive(Clone, Debug)]
+pub struct LineDensity<'a> {
+    pub density: &'a Density,
+    pub q0: Vec3,
+    pub q1: Vec3,
+}
+
+/// How a density behaves for large t along a line.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Far {
+    /// Constant for t ≥ `from`.
+    Constant { from: f64 },
+    /// Periodic with `period` for t ≥ `from`.
+    Periodic { from: f64, period: f64 },
+    /// Neither (a ramp, a decaying exponential, noise, …).
+    Irregular,
+}
+
+/// POV-Ray's ramp_wave modulus (`fmod(v, 1.00001)`).
+pub const RAMP_MOD: f64 = 1.00001;
+
+/// Appends the t in [lo, hi] where v0 + v1·t = offset + n·step for an
+/// integer n in [n_min, n_max]; returns how many there are.
+fn lattice_hits(
+    v0: f64,
+    v1: f64,
+    lo: f64,
+    hi: f64,
+    step: f64,
+    offset: f64,
+    n_range: (f64, f64),
+    out: Option<&mut Vec<f64>>,
+) -> f64 {
+    if v1 == 0.0 || !(hi > lo) {
+        return 0.0;
+    }
+    let (va, vb) = (v0 + v1 * lo, v0 + v1 * hi);
+    let (vl, vh) = if va < vb { (va, vb) } else { (vb, va) };
+    let n0 = ((vl - offset) / step).ceil().max(n_range.0);
+    let n1 = ((vh - offset) / step).floor().min(n_range.1);
+    if n1 < n0 {
+        return 0.0;
+    }
+    let count = n1 - n0 + 1.0;
+    if let Some(out) = out {
+        let mut n = n0;
+        while n <= n1 {
+            let t = (offset + n * step - v0) / v1;
+            if t >= lo && t <= hi {
+                out.push(t);
+            }
+            n += 1.0;
+        }
+    }
+    count
+}
+
+/// The real roots of a t² + b t + c = 0 (a may be 0).
+pub fn quadratic_roots(a: f64, b: f64, c: f64, out: &mut Vec<f64>) {
+    if a == 0.0 {
+        if b != 0.0 {
+            out.push(-c / b);
+        }
+        return;
+    }
+    let disc = b * b - 4.0 * a * c;
+    if disc < 0.0 {
+        return;
+    }
+    let s = disc.sqrt();
+    let q = -0.5 * (b + b.signum() * s);
+    if q != 0.0 {
+        out.push(q / a);
+        out.push(c / q);
+    } else {
+        out.push(-b / (2.0 * a));
+    }
+}
+
+/// Roots of |q0 + t q1|² = r².
+fn sphere_roots(q0: Vec3, q1: Vec3, r: f64, out: &mut Vec<f64>) {
+    quadratic_roots(q1.dot(q1), 2.0 * q0.dot(q1), q0.dot(q0) - r * r, out);
+}
+
+/// The t of closest approach of q0 + t q1 to the origin.
+fn closest(q0: Vec3, q1: Vec3) -> Option<f64> {
+    let a = q1.dot(q1);
+    (a > 0.0).then(|| -q0.dot(q1) / a)
+}
+
+impl<'a> LineDensity<'a> {
+    /// `density` along the world line o + t·d.
+    pub fn new(density: &'a Density, o: Vec3, d: Vec3) -> Self {
+        let a = &density.inverse;
+        let q0 = a.apply(o);
+        let q1 = Vec3::new(
+            d.x * a.a[0][0] + d.y * a.a[1][0] + d.z * a.a[2][0],
+            d.x * a.a[0][1] + d.y * a.a[1][1] + d.z * a.a[2][1],
+            d.x * a.a[0][2] + d.y * a.a[1][2] + d.z * a.a[2][2],
+        );
+        LineDensity { density, q0, q1 }
+    }
+
+    fn q(&self, t: f64) -> Vec3 {
+        self.q0 + self.q1 * t
+    }
+
+    /// Appends the breakpoints in [lo, hi] (unsorted) when `out` is given;
+    /// returns how many there are (an upper estimate).
+    pub fn breaks(&self, lo: f64, hi: f64, mut out: Option<&mut Vec<f64>>) -> f64 {
+        let (q0, q1) = (self.q0, self.q1);
+        let mut local = Vec::new();
+        let push_roots = |roots: &mut Vec<f64>, out: &mut Option<&mut Vec<f64>>| -> f64 {
+            let mut n = 0.0;
+            for &t in roots.iter() {
+                if t >= lo && t <= hi {
+                    n += 1.0;
+                    if let Some(o) = out.as_deref_mut() {
+                        o.push(t);
+                    }
+                }
+            }
+            roots.clear();
+            n
+        };
+        match &self.density.pattern {
+            Pattern::Constant | Pattern::Exponential { .. } => 0.0,
+            Pattern::Gradient { vector } => {
+                let (r0, r1) = (q0.dot(*vector), q1.dot(*vector));
+                let mut n = lattice_hits(
+                    r0,
+                    r1,
+                    lo,
+                    hi,
+                    1.0,
+                    0.0,
+                    (1.0, f64::INFINITY),
+                    out.as_deref_mut(),
+                );
+                n += lattice_hits(
+                    r0,
+                    r1,
+                    lo,
+                    hi,
+                    RAMP_MOD,
+                    0.0,
+                    (f64::NEG_INFINITY, 0.0),
+                    out.as_deref_mut(),
+                );
+                n += lattice_hits(
+                    r0,
+                    r1,
+                    lo,
+                    hi,
+                    RAMP_MOD,
+                    -1.0,
+                    (f64::NEG_INFINITY, 0.0),
+                    out.as_deref_mut(),
+                );
+                n
+            }
+            Pattern::Spherical => {
+                sphere_roots(q0, q1, 1.0, &mut local);
+                if let Some(t) = closest(q0, q1) {
+                    local.push(t);
+                }
+                push_roots(&mut local, &mut out)
+            }
+            Pattern::Linear {
+                axis,
+                offset,
+                slope,
+            } => {
+                let (s0, s1) = (offset + slope * q0.dot(*axis), slope * q1.dot(*axis));
+                if s1 != 0.0 {
+                    local.push(-s0 / s1);
+                }
+                push_roots(&mut local, &mut out)
+            }
+            Pattern::Gaussian { width } => {
+                if let Some(t) = closest(q0, q1) {
+                    let w = width / q1.length();
+                    local.push(t);
+                    for k in [1.0, 2.0, 4.0, 8.0] {
+                        local.push(t - k * w);
+                        local.push(t + k * w);
+                    }
+                }
+                push_roots(&mut local, &mut out)
+            }
+            Pattern::Bands { axis, frequency } => {
+                let (b0, b1) = (q0.dot(*axis), q1.dot(*axis));
+                if *frequency == 0.0 {
+                    return 0.0;
+                }
+                let step = 0.5 / frequency.abs();
+                lattice_hits(
+                    b0,
+                    b1,
+                    lo,
+                    hi,
+                    step,
+                    0.0,
+                    (f64::NEG_INFINITY, f64::INFINITY),
+                    out,
+                )
+            }
+            Pattern::Noise { .. } | Pattern::Checker { .. } => {
+                let mut n = 0.0;
+                for i in 0..3 {
+                    n += lattice_hits(
+                        q0.axis(i),
+                        q1.axis(i),
+                        lo,
+                        hi,
+                        1.0,
+                        0.0,
+                        (f64::NEG_INFINITY, f64::INFINITY),
+                        out.as_deref_mut(),
+                    );
+                }
+                n
+            }
+            Pattern::Step { min, max } => {
+                for i in 0..3 {
+                    if q1.axis(i) != 0.0 {
+                        local.push((min.axis(i) - q0.axis(i)) / q1.axis(i));
+                        local.push((max.axis(i) - q0.axis(i)) / q1.axis(i));
+                    }
+                }
+                push_roots(&mut local, &mut out)
+            }
+            Pattern::Shell { radius, thickness } => {
+                sphere_roots(q0, q1, radius - 0.5 * thickness, &mut local);
+                sphere_roots(q0, q1, radius + 0.5 * thickness, &mut local);
+                push_roots(&mut local, &mut out)
+            }
+        }
+    }
+
+    /// How the density behaves for large t.
+    pub fn far(&self) -> Far {
+        let (q0, q1) = (self.q0, self.q1);
+        let all_breaks = |s: &Self| {
+            let mut v = Vec::new();
+            s.breaks(f64::NEG_INFINITY, f64::INFINITY, Some(&mut v));
+            v.into_iter().fold(f64::NEG_INFINITY, f64::max)
+        };
+        if q1.dot(q1) == 0.0 {
+            return Far::Constant {
+                from: f64::NEG_INFINITY,
+            };
+        }
+        match &self.density.pattern {
+            Pattern::Constant => Far::Constant {
+                from: f64::NEG_INFINITY,
+            },
+            Pattern::Gradient { vector } => {
+                let (r0, r1) = (q0.dot(*vector), q1.dot(*vector));
+                if r1 > 0.0 {
+                    Far::Periodic {
+                        from: (1.0 - r0) / r1,
+                        period: 1.0 / r1,
+                    }
+                } else if r1 < 0.0 {
+                    Far::Periodic {
+                        from: -r0 / r1,
+                        period: RAMP_MOD / -r1,
+                    }
+                } else {
+                    Far::Constant {
+                        from: f64::NEG_INFINITY,
+                    }
+                }
+            }
+            Pattern::Spherical | Pattern::Step { .. } | Pattern::Shell { .. } => Far::Constant {
+                from: all_breaks(self),
+            },
+            Pattern::Linear { axis, slope, .. } => {
+                let s1 = slope * q1.dot(*axis);
+                if s1 == 0.0 {
+                    Far::Constant {
+                        from: f64::NEG_INFINITY,
+                    }
+                } else if s1 < 0.0 {
+                    Far::Constant {
+                        from: all_breaks(self),
+                    }
+                } else {
+                    Far::Irregular
+                }
+            }
+            Pattern::Exponential { axis, .. } => {
+                if q1.dot(*axis) == 0.0 {
+                    Far::Constant {
+                        from: f64::NEG_INFINITY,
+                    }
+                } else {
+                    Far::Irregular
+                }
+            }
+            Pattern::Bands { axis, frequency } => {
+                let b1 = q1.dot(*axis);
+                if b1 == 0.0 || *frequency == 0.0 {
+                    Far::Constant {
+                        from: f64::NEG_INFINITY,
+                    }
+                } else {
+                    Far::Periodic {
+                        from: f64::NEG_INFINITY,
+                        period: 1.0 / (frequency * b1).abs(),
+                    }
+                }
+            }
+            Pattern::Checker { .. } => {
+                let moving: Vec<usize> = (0..3).filter(|&i| q1.axis(i) != 0.0).collect();
+                if moving.len() == 1 {
+                    Far::Periodic {
+                        from: f64::NEG_INFINITY,
+                        period: 2.0 / q1.axis(moving[0]).abs(),
+                    }
+                } else {
+                    Far::Irregular
+                }
+            }
+            Pattern::Gaussian { .. } | Pattern::Noise { .. } => Far::Irregular,
+        }
+    }
+
+    /// Bounds [lo, hi] of the pattern value (before the colour) over
+    /// t ∈ [a, b]. Always valid; tight for the monotone patterns.
+    pub fn bounds(&self, a: f64, b: f64) -> (f64, f64) {
+        let (q0, q1) = (self.q0, self.q1);
+        let pat = &self.density.pattern;
+        let at = |t: f64| pat.value(self.q(t));
+        match pat {
+            Pattern::Constant => (1.0, 1.0),
+            Pattern::Gradient { .. } => {
+                if self.breaks(a, b, None) == 0.0 {
+                    let (x, y) = (at(a), at(b));
+                    (x.min(y), x.max(y))
+                } else {
+                    (0.0, 1.0)
+                }
+            }
+            Pattern::Linear { .. } | Pattern::Exponential { .. } => {
+                let (x, y) = (at(a), at(b));
+                let lo = x.min(y);
+                // The clip at 0 keeps a linear density monotone on each
+                // side, so its minimum is 0 when the clip lies inside.
+                let lo = if self.breaks(a, b, None) > 0.0 {
+                    0.0
+                } else {
+                    lo
+                };
+                (lo, x.max(y))
+            }
+            Pattern::Spherical | Pattern::Gaussian { .. } => {
+                let tc = closest(q0, q1).unwrap_or(a).clamp(a, b);
+                let rmin = self.q(tc).length();
+                let rmax = self.q(a).length().max(self.q(b).length());
+                match pat {
+                    Pattern::Spherical => ((1.0 - rmax).max(0.0), (1.0 - rmin).clamp(0.0, 1.0)),
+                    Pattern::Gaussian { width } => {
+                        let f = |r: f64| (-r * r / (2.0 * width * width)).exp();
+                        (f(rmax), f(rmin))
+                    }
+                    _ => unreachable!(),
+                }
+            }
+            Pattern::Checker { low } => (low.min(1.0), low.max(1.0)),
+            Pattern::Bands { .. }
+            | Pattern::Noise { .. }
+            | Pattern::Step { .. }
+            | Pattern::Shell { .. } => (0.0, 1.0),
+        }
+    }
+}
+
+/// The t where the line o + t·d crosses the cone about `axis` (unit) with
+/// apex `apex` and cos(half angle) = `c` (both nappes; extra points are
+/// harmless as breakpoints). c = 0 gives the plane through the apex.
+pub fn cone_crossings(o: Vec3, d: Vec3, apex: Vec3, axis: Vec3, c: f64, out: &mut Vec<f64>) {
+    let v = o - apex;
+    let (k1, k2) = (d.dot(axis), v.dot(axis));
+    if c == 0.0 {
+        if k1 != 0.0 {
+            out.push(-k2 / k1);
+        }
+        return;
+    }
+    let c2 = c * c;
+    quadratic_roots(
+        k1 * k1 - c2 * d.dot(d),
+        2.0 * (k1 * k2 - c2 * v.dot(d)),
+        k2 * k2 - c2 * v.dot(v),
+        out,
+    );
+}
+
+/// The t where the line's distance from the axis line (apex, unit axis)
+/// equals `r`.
+pub fn cylinder_crossings(o: Vec3, d: Vec3, apex: Vec3, axis: Vec3, r: f64, out: &mut Vec<f64>) {
+    let v = o - apex;
+    let (k1, k2) = (d.dot(axis), v.dot(axis));
+    quadratic_roots(
+        d.dot(d) - k1 * k1,
+        2.0 * (v.dot(d) - k1 * k2),
+        v.dot(v) - k2 * k2 - r * r,
+        out,
+    );
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::density::Density;
+
+    #[test]
+    fn gradient_breaks_at_wraps() {
+        let d = Density::new(Pattern::Gradient {
+            vector: Vec3::new(0.0, 0.0, 1.0),
+        });
+        let l = LineDensity::new(&d, Vec3::new(0.0, 0.0, -2.5), Vec3::new(0.0, 0.0, 1.0));
+        let mut v = Vec::new();
+        let n = l.breaks(0.0, 5.0, Some(&mut v));
+        v.sort_by(f64::total_cmp);
+        // r from −2.5 to 2.5: −2.00002−1, −2.00002, −1.00001−1... wait:
+        // −1.00001k: 0, −1.00001, −2.00002; −1.00001k−1: −1, −2.00001;
+        // positive wraps: 1, 2.
+        assert_eq!(n as usize, v.len());
+        let r: Vec<f64> = v.iter().map(|t| t - 2.5).collect();
+        let want = [-2.00002, -2.00001, -1.00001, -1.0, 0.0, 1.0, 2.0];
+        assert_eq!(r.len(), want.len(), "{r:?}");
+        for (a, b) in r.iter().zip(want) {
+            assert!((a - b).abs() < 1e-12, "{r:?}");
+        }
+        // The density is linear between consecutive breaks.
+        for w in v.windows(2) {
+            let (a, b) = (w[0], w[1]);
+            let f = |t: f64| d.value(Vec3::new(0.0, 0.0, t - 2.5));
+            let m = 0.5 * (a + b);
+            let lin = 0.5 * (f(a + 1e-9 * (b - a)) + f(b - 1e-9 * (b - a)));
+            assert!((f(m) - lin).abs() < 1e-6, "{a} {b}");
+        }
+    }
+}

@@ -1,0 +1,219 @@
+//! Exact moments of one method-1/2 sample value per interval, for the
+//! coverage study (issue 4 item 4, issue 6; povray-media.md §3.1 step 6).
+//!
+//! One sample of interval [s₀, s₀ + ds] at fraction u is
+//! x(u) = ds·exp(−σ_t(s₀ + u·ds)·u·ds)·S(s₀ + u·ds), with σ_t local at the
+//! sample point and the lights only on lit intervals. For u ~ U[u₀, u₁):
+//!
+//! E[x] = ∫ x(u) du/(u₁ − u₀),   Var[x] = ∫ (x(u) − E[x])² du/(u₁ − u₀),
+//!
+//! both by adaptive Gauss–Kronrod 7-15 with the view ray's breakpoints
+//! mapped into u. The variance is integrated as a second pass around the
+//! computed mean, so it keeps its relative accuracy when Var ≪ E².
+//! [`interval_moments`] uses u ~ U[0, 1) (method 1, and every extra
+//! sample); [`moments_on`] gives the moments of one stratum of method 2.
+//!
+//! The shadow transmittance is the exact one. POV-Ray estimates it with
+//! its own samples in non-constant media, which adds variance that these
+//! moments do not contain (issue 6 decides how to treat those cells).
+
+use super::model::Model;
+use super::quadrature::{tidy_breaks, Quadrature};
+use super::rules::{gk15_combine, gk15_nodes, V3};
+use super::{Physics, ReferenceError, Settings};
+use crate::sampling::intervals::IntervalSpec;
+use crate::sampling::Plan;
+use crate::scene::Scene;
+use serde::{Deserialize, Serialize};
+use std::collections::BinaryHeap;
+
+/// The moments of one sample value of one interval.
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize)]
+pub struct IntervalMoments {
+    /// Index into `Plan::intervals()`.
+    pub interval: usize,
+    pub s0: f64,
+    pub ds: f64,
+    pub lit: bool,
+    /// The stratum [u₀, u₁) the sample is drawn from.
+    pub u0: f64,
+    pub u1: f64,
+    pub mean: [f64; 3],
+    pub variance: [f64; 3],
+    pub mean_error: [f64; 3],
+    pub variance_error: [f64; 3],
+}
+
+/// The moments of every interval of `plan` (built from `scene`), under
+/// the plan's physics switches.
+pub fn interval_moments(
+    scene: &Scene,
+    plan: &Plan,
+    settings: &Settings,
+) -> Result<Vec<IntervalMoments>, ReferenceError> {
+    let physics = Physics::from_switches(plan.switches());
+    let model = Model::new(scene, &physics)?;
+    let q = Quadrature::new(&model, *settings);
+    Ok(plan
+        .intervals()
+        .iter()
+        .enumerate()
+        .map(|(i, spec)| moments_on(&q, i, spec, 0.0, 1.0))
+        .collect())
+}
+
+/// One sample value x(u) of `spec`.
+pub fn sample_value(q: &Quadrature<'_>, spec: &IntervalSpec, u: f64, scratch: &mut Vec<V3>) -> V3 {
+    let m = q.model;
+    let x = spec.s0 + u * spec.ds;
+    let sig = m.sigma_t(m.at(x));
+    let (s, _) = q.source(x, spec.lit, scratch);
+    std::array::from_fn(|c| spec.ds * (-sig[c] * u * spec.ds).exp() * s[c])
+}
+
+struct El {
+    a: f64,
+    b: f64,
+    v: V3,
+    e: V3,
+    abs: V3,
+    p: f64,
+}
+impl PartialEq for El {
+    fn eq(&self, o: &Self) -> bool {
+        self.p.total_cmp(&o.p).is_eq()
+    }
+}
+impl Eq for El {}
+impl PartialOrd for El {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for El {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.p.total_cmp(&o.p)
+    }
+}
+
+/// Global adaptive GK15 of a vector integrand over the partition `pts`.
+fn adapt(mut f: impl FnMut(f64) -> V3, pts: &[f64], rel: f64, abs: f64, max: usize) -> (V3, V3) {
+    let mut el = |a: f64, b: f64| {
+        let x = gk15_nodes(a, b);
+        let mut v = [[0.0; 3]; 15];
+        for i in 0..15 {
+            v[i] = f(x[i]);
+        }
+        let g = gk15_combine(a, b, &v);
+        El {
+            a,
+            b,
+            v: g.value,
+            e: g.error,
+            abs: g.abs,
+            p: 0.0,
+        }
+    };
+    let mut els: Vec<El> = pts.windows(2).map(|w| el(w[0], w[1])).collect();
+    let tot = |els: &[El]| -> (V3, V3) {
+        let mut v = [0.0; 3];
+        let mut e = [0.0; 3];
+        for x in els {
+            for c in 0..3 {
+                v[c] += x.v[c];
+                e[c] += x.e[c];
+            }
+        }
+        (v, e)
+    };
+    let (mut v, mut e) = tot(&els);
+    let scale: V3 = std::array::from_fn(|c| (rel * v[c].abs()).max(abs).max(f64::MIN_POSITIVE));
+    let pr = |x: &El| {
+        if x.b - x.a <= 64.0 * f64::EPSILON * x.a.abs().max(x.b.abs()) {
+            -1.0
+        } else {
+            (0..3).map(|c| x.e[c] / scale[c]).fold(0.0, f64::max)
+        }
+    };
+    for x in els.iter_mut() {
+        x.p = pr(x);
+    }
+    let mut heap: BinaryHeap<El> = els.into_iter().collect();
+    while heap.len() < max && !(0..3).all(|c| e[c] <= (rel * v[c].abs()).max(abs)) {
+        let Some(w) = heap.pop() else { break };
+        if w.p < 0.0 {
+            heap.push(w);
+            break;
+        }
+        let mid = 0.5 * (w.a + w.b);
+        let mut l = el(w.a, mid);
+        let mut r = el(mid, w.b);
+        l.p = pr(&l);
+        r.p = pr(&r);
+        for c in 0..3 {
+            v[c] += l.v[c] + r.v[c] - w.v[c];
+            e[c] += l.e[c] + r.e[c] - w.e[c];
+        }
+        heap.push(l);
+        heap.push(r);
+    }
+    let mut vv = [0.0; 3];
+    let mut ee = [0.0; 3];
+    for x in heap.iter() {
+        for c in 0..3 {
+            vv[c] += x.v[c];
+            ee[c] += x.e[c] + 4.0 * f64::EPSILON * x.abs[c];
+        }
+    }
+    (vv, ee)
+}
+
+/// The moments of x(u) for u ~ U[u0, u1) on interval `spec`.
+pub fn moments_on(
+    q: &Quadrature<'_>,
+    index: usize,
+    spec: &IntervalSpec,
+    u0: f64,
+    u1: f64,
+) -> IntervalMoments {
+    let (x0, x1) = (spec.s0 + u0 * spec.ds, spec.s0 + u1 * spec.ds);
+    let mut br = Vec::new();
+    q.view_breaks(x0.min(x1), x0.max(x1), Some(&mut br));
+    let us: Vec<f64> = br.iter().map(|&x| (x - spec.s0) / spec.ds).collect();
+    let pts = tidy_breaks(us, u0, u1);
+    let rel = q.settings.rel_tol;
+    let abs = q.settings.abs_tol;
+    let w = u1 - u0;
+    let mut scratch = Vec::new();
+    let (m, me) = adapt(
+        |u| sample_value(q, spec, u, &mut scratch),
+        &pts,
+        rel,
+        abs,
+        q.settings.max_elements,
+    );
+    let mean: V3 = std::array::from_fn(|c| m[c] / w);
+    let (v, ve) = adapt(
+        |u| {
+            let x = sample_value(q, spec, u, &mut scratch);
+            std::array::from_fn(|c| (x[c] - mean[c]).powi(2))
+        },
+        &pts,
+        rel,
+        abs * abs,
+        q.settings.max_elements,
+    );
+    IntervalMoments {
+        interval: index,
+        s0: spec.s0,
+        ds: spec.ds,
+        lit: spec.lit,
+        u0,
+        u1,
+        mean,
+        variance: std::array::from_fn(|c| v[c] / w),
+        mean_error: std::array::from_fn(|c| me[c] / w),
+        // The mean's error shifts the centre: Var changes by at most δE².
+        variance_error: std::array::from_fn(|c| ve[c] / w + (me[c] / w).powi(2)),
+    }
+}

@@ -1,0 +1,878 @@
+//! Adaptive quadrature of the ray integral L = ∫₀^D T(0,x)·S(x) dx per RGB
+//! channel, T(0,x) = exp(−∫₀^x σ_t) (issue 4 item 1; the model is
+//! [`super::model`], povray-media.md §3.1, §6).
+//!
+//! The integral is computed in two passes over a partition of [0, D]
+//! whose points are every kink and jump of the integrand
+//! ([`Quadrature::view_breaks`]): density discontinuities and wraps,
+//! light-window ends, the soft edge of a spot or cylinder light, the
+//! points where a shadow ray's exit distance crosses POV-Ray's 1e-3
+//! tolerances, and hints at the closest approach of each light.
+//!
+//! 1. **Optical depth.** On each piece σ_t is interpolated at 16
+//!    first-kind Chebyshev points ([`super::rules::Cheb`]); pieces are
+//!    bisected until the interpolant's tail is below the τ tolerance. The
+//!    antiderivative then gives τ(0,x) at any x with no new density
+//!    evaluation.
+//! 2. **Radiance.** Global adaptive Gauss–Kronrod 7-15 on
+//!    exp(−τ(0,x))·S(x), always bisecting the element with the largest
+//!    error, until Σ|K15 − G7| ≤ max(rel·|L|, abs) on every channel. Each
+//!    S(x) evaluates the shadow rays' optical depth by its own adaptive
+//!    GK15 with the densities' breakpoints along the shadow ray (closed
+//!    form for constant media).
+//!
+//! The reported error adds: Σ|K15 − G7|; a rounding term 4ε·∫|f|; the
+//! optical-depth error propagated into L (|L_element|·δτ up to it); the
+//! shadow-ray error propagated (|T·k·σ_s·L_j·T_sh|·δτ_sh); and, when the
+//! ray is too long to enumerate its breakpoints, the far-field error.
+//!
+//! **Very long rays.** When the partition would need more than
+//! `Settings::break_limit` points (a gradient wrap on a 2e10 sky ray), the
+//! ray is split at x₀, past which every density is constant or periodic
+//! with one common period P and no light window reaches. Then
+//! L = L(0,x₀) + T(0,x₀)·[J_P·Σ_{k<N} e^{−kτ_P} + e^{−Nτ_P}·J_r], with J_P
+//! and τ_P the radiance and optical depth of one period and J_r of the
+//! remainder: the geometric series Σ e^{−kτ_P} = (1 − e^{−Nτ_P})/(1 − e^{−τ_P}).
+//! When no such x₀ exists, the integral is taken up to the break limit and
+//! the rest is bounded rigorously by T(0,x_c)·sup S·(1 − e^{−σ_lo Δ})/σ_lo,
+//! which goes into the error (the result is then flagged unconverged if
+//! the bound exceeds the tolerance).
+
+use super::model::Model;
+use super::rules::{gk15_combine, gk15_nodes, Cheb, Gk, V3};
+use super::{How, Reference, Settings};
+use crate::sampling::intervals::SMALL_TOLERANCE;
+use crate::scene::geometry::{Vec3, SHADOW_TOLERANCE};
+use crate::scene::light::LightKind;
+use std::cell::Cell;
+use std::collections::BinaryHeap;
+
+const EPS: f64 = f64::EPSILON;
+
+/// The quadrature of one model under one set of settings.
+pub struct Quadrature<'m> {
+    pub model: &'m Model,
+    pub settings: Settings,
+    evals: Cell<u64>,
+}
+
+/// The optical-depth pass over one range: Chebyshev leaves.
+struct Leaves {
+    starts: Vec<f64>,
+    /// τ at each leaf's start, including the range's τ offset.
+    cum: Vec<V3>,
+    /// Accumulated τ error at each leaf's start.
+    cum_err: Vec<V3>,
+    cheb: Vec<Cheb>,
+}
+
+impl Leaves {
+    fn index(&self, x: f64) -> usize {
+        self.starts.partition_point(|&s| s <= x).saturating_sub(1)
+    }
+    /// τ at x, and its error.
+    fn tau(&self, x: f64) -> (V3, V3) {
+        let i = self.index(x);
+        let t = self.cheb[i].tau(x);
+        let mut out = [0.0; 3];
+        let mut err = [0.0; 3];
+        for c in 0..3 {
+            out[c] = self.cum[i][c] + t[c];
+            err[c] = self.cum_err[i][c] + self.cheb[i].error[c];
+        }
+        (out, err)
+    }
+    fn total(&self) -> (V3, V3) {
+        let i = self.cheb.len() - 1;
+        let mut t = [0.0; 3];
+        let mut e = [0.0; 3];
+        for c in 0..3 {
+            t[c] = self.cum[i][c] + self.cheb[i].total[c];
+            e[c] = self.cum_err[i][c] + self.cheb[i].error[c];
+        }
+        (t, e)
+    }
+}
+
+/// The result over one range of the view ray.
+#[derive(Clone, Copy, Debug, Default)]
+pub struct RangeResult {
+    pub value: V3,
+    pub error: V3,
+    /// Optical depth over the range (without the offset).
+    pub tau: V3,
+    pub tau_error: V3,
+    pub converged: bool,
+    pub elements: usize,
+}
+
+/// One element of the radiance pass.
+struct Element {
+    a: f64,
+    b: f64,
+    gk: Gk,
+    /// Shadow-ray error propagated into this element.
+    prop: V3,
+    priority: f64,
+}
+
+impl PartialEq for Element {
+    fn eq(&self, o: &Self) -> bool {
+        self.priority.total_cmp(&o.priority).is_eq()
+    }
+}
+impl Eq for Element {}
+impl PartialOrd for Element {
+    fn partial_cmp(&self, o: &Self) -> Option<std::cmp::Ordering> {
+        Some(self.cmp(o))
+    }
+}
+impl Ord for Element {
+    fn cmp(&self, o: &Self) -> std::cmp::Ordering {
+        self.priority.total_cmp(&o.priority)
+    }
+}
+
+fn max3(v: V3) -> f64 {
+    v[0].max(v[1]).max(v[2])
+}
+
+/// Sorts, clips to [lo, hi], adds the ends and removes duplicates.
+pub fn tidy_breaks(mut v: Vec<f64>, lo: f64, hi: f64) -> Vec<f64> {
+    v.retain(|&t| t > lo && t < hi && t.is_finite());
+    v.push(lo);
+    v.push(hi);
+    v.sort_by(f64::total_cmp);
+    let tiny = 4.0 * EPS * lo.abs().max(hi.abs());
+    let mut out: Vec<f64> = Vec::with_capacity(v.len());
+    for t in v {
+        match out.last() {
+            Some(&l) if t - l <= tiny => {}
+            _ => out.push(t),
+        }
+    }
+    if *out.last().expect("non-empty") < hi {
+        out.push(hi);
+    } else {
+        *out.last_mut().expect("non-empty") = hi;
+    }
+    out
+}
+
+impl<'m> Quadrature<'m> {
+    /// A quadrature of `model`.
+    pub fn new(model: &'m Model, settings: Settings) -> Self {
+        Quadrature {
+            model,
+            settings,
+            evals: Cell::new(0),
+        }
+    }
+
+    /// Point evaluations of the medium so far.
+    pub fn evaluations(&self) -> u64 {
+        self.evals.get()
+    }
+
+    fn count(&self, n: u64) {
+        self.evals.set(self.evals.get() + n);
+    }
+
+    // ---------------------------------------------------------------
+    // Breakpoints.
+
+    /// The breakpoints of the view-ray integrand in [lo, hi] (unsorted)
+    /// when `out` is given; returns how many there are.
+    pub fn view_breaks(&self, lo: f64, hi: f64, mut out: Option<&mut Vec<f64>>) -> f64 {
+        let m = self.model;
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let mut n = 0.0;
+        for ld in m.line_densities(o, d) {
+            n += ld.breaks(lo, hi, out.as_deref_mut());
+        }
+        if m.lit {
+            let mut v = Vec::new();
+            for j in 0..m.lights.len() {
+                self.light_breaks(j, lo, hi, &mut v);
+            }
+            n += v.len() as f64;
+            if let Some(out) = out {
+                out.extend(v);
+            }
+        }
+        n
+    }
+
+    /// The breakpoints in [lo, hi] due to light j.
+    fn light_breaks(&self, j: usize, lo: f64, hi: f64, out: &mut Vec<f64>) {
+        let m = self.model;
+        let l = &m.lights[j];
+        let Some((w0, w1)) = l.window else { return };
+        let (a, b) = (lo.max(w0), hi.min(w1));
+        if a > b {
+            return;
+        }
+        let start = out.len();
+        out.push(w0);
+        out.push(w1);
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let light = &l.prepared.light;
+        let loc = light.location;
+        let axis = l.prepared.axis;
+        match light.kind {
+            LightKind::Point | LightKind::Spot { .. } => {
+                let tc = (loc - o).dot(d);
+                let h = (m.ray.at(tc) - loc).length();
+                out.push(tc);
+                for k in [0.25, 1.0, 4.0] {
+                    out.push(tc - k * h);
+                    out.push(tc + k * h);
+                }
+                if let LightKind::Spot {
+                    cos_radius,
+                    cos_falloff,
+                    ..
+                } = light.kind
+                {
+                    if cos_radius > 0.0 {
+                        super::features::cone_crossings(o, d, loc, axis, cos_radius, out);
+                    }
+                    super::features::cone_crossings(o, d, loc, axis, cos_falloff, out);
+                    super::features::cone_crossings(o, d, loc, axis, 0.0, out);
+                }
+            }
+            LightKind::Cylinder {
+                radius, falloff, ..
+            } => {
+                if radius > 0.0 {
+                    super::features::cylinder_crossings(o, d, loc, axis, radius, out);
+                }
+                super::features::cylinder_crossings(o, d, loc, axis, falloff, out);
+                super::features::cone_crossings(o, d, loc, axis, 0.0, out);
+            }
+        }
+        if m.container.is_atmosphere() {
+            // The shadow test needs the light farther than 1e-3.
+            let v = o - loc;
+            super::features::quadratic_roots(
+                1.0,
+                2.0 * v.dot(d),
+                v.dot(v) - SHADOW_TOLERANCE * SHADOW_TOLERANCE,
+                out,
+            );
+        } else if l.shadow_test {
+            self.shadow_jumps(j, a, b, out);
+        }
+        // Keep only the points inside [a, b].
+        let kept: Vec<f64> = out
+            .drain(start..)
+            .filter(|&t| t >= a && t <= b && t.is_finite())
+            .collect();
+        out.extend(kept);
+    }
+
+    /// Where the shadow ray's exit distance crosses 1e-3 or the light
+    /// distance − 1e-3, on [a, b] (a grid with geometric refinement toward
+    /// the ends, then bisection).
+    fn shadow_jumps(&self, j: usize, a: f64, b: f64, out: &mut Vec<f64>) {
+        if !(b > a) {
+            return;
+        }
+        let m = self.model;
+        let l = &m.lights[j];
+        let g = |x: f64| -> (f64, f64) {
+            let p = m.at(x);
+            let lr = l.prepared.ray_from(p);
+            match m.container.exit_distance(p, lr.direction) {
+                Some(t) => (
+                    t - SMALL_TOLERANCE.max(SHADOW_TOLERANCE),
+                    t - (lr.distance - SHADOW_TOLERANCE),
+                ),
+                None => (-1.0, -1.0),
+            }
+        };
+        let mut xs = Vec::with_capacity(120);
+        for i in 0..=64 {
+            xs.push(a + (b - a) * i as f64 / 64.0);
+        }
+        let mut f = 0.25;
+        for _ in 0..24 {
+            xs.push(a + (b - a) * f / 64.0);
+            xs.push(b - (b - a) * f / 64.0);
+            f *= 0.25;
+        }
+        xs.sort_by(f64::total_cmp);
+        let gs: Vec<(f64, f64)> = xs.iter().map(|&x| g(x)).collect();
+        for w in 0..xs.len() - 1 {
+            for which in 0..2 {
+                let pick = |v: (f64, f64)| if which == 0 { v.0 } else { v.1 };
+                let (ga, gb) = (pick(gs[w]), pick(gs[w + 1]));
+                if (ga > 0.0) == (gb > 0.0) {
+                    continue;
+                }
+                let (mut lo, mut hi) = (xs[w], xs[w + 1]);
+                let pos_lo = ga > 0.0;
+                for _ in 0..200 {
+                    let mid = 0.5 * (lo + hi);
+                    if mid <= lo || mid >= hi {
+                        break;
+                    }
+                    if (pick(g(mid)) > 0.0) == pos_lo {
+                        lo = mid;
+                    } else {
+                        hi = mid;
+                    }
+                }
+                out.push(hi);
+            }
+        }
+    }
+
+    // ---------------------------------------------------------------
+    // Optical depth along any line.
+
+    /// τ = ∫_a^b σ_t(o + t·d) dt per channel, with its error estimate.
+    /// `tol` is an absolute tolerance on τ.
+    pub fn optical_depth(&self, o: Vec3, d: Vec3, a: f64, b: f64, tol: f64) -> (V3, V3) {
+        let m = self.model;
+        if !(b > a) {
+            return ([0.0; 3], [0.0; 3]);
+        }
+        if m.constant {
+            self.count(1);
+            let s = m.sigma_t(o + d * (0.5 * (a + b)));
+            let w = b - a;
+            return (
+                [s[0] * w, s[1] * w, s[2] * w],
+                [
+                    2.0 * EPS * s[0] * w,
+                    2.0 * EPS * s[1] * w,
+                    2.0 * EPS * s[2] * w,
+                ],
+            );
+        }
+        let dens = m.line_densities(o, d);
+        let limit = self.settings.break_limit as f64;
+        let count: f64 = dens.iter().map(|l| l.breaks(a, b, None)).sum();
+        if count <= limit {
+            let mut v = Vec::new();
+            for l in &dens {
+                l.breaks(a, b, Some(&mut v));
+            }
+            return self.tau_pieces(o, d, &tidy_breaks(v, a, b), tol);
+        }
+        // Far along the line: constant or periodic with one period.
+        let mut x0 = a;
+        let mut period: Option<f64> = None;
+        let mut ok = true;
+        for l in &dens {
+            match l.far() {
+                super::features::Far::Constant { from } => x0 = x0.max(from),
+                super::features::Far::Periodic { from, period: p } => {
+                    x0 = x0.max(from);
+                    match period {
+                        None => period = Some(p),
+                        Some(q) if (p - q).abs() <= 1e-12 * q => {}
+                        _ => ok = false,
+                    }
+                }
+                super::features::Far::Irregular => ok = false,
+            }
+        }
+        let near_count: f64 = dens.iter().map(|l| l.breaks(a, x0.min(b), None)).sum();
+        if let (true, Some(p)) = (ok && near_count <= limit, period) {
+            if x0 < b {
+                let collect = |lo: f64, hi: f64| {
+                    let mut v = Vec::new();
+                    for l in &dens {
+                        l.breaks(lo, hi, Some(&mut v));
+                    }
+                    tidy_breaks(v, lo, hi)
+                };
+                let (tn, en) = self.tau_pieces(o, d, &collect(a, x0), tol);
+                let n = ((b - x0) / p).floor();
+                let rem = (b - x0 - n * p).max(0.0);
+                let (tp, ep) = self.tau_pieces(o, d, &collect(x0, x0 + p), tol / n.max(1.0));
+                let (tr, er) = if rem > 0.0 {
+                    self.tau_pieces(o, d, &collect(x0, x0 + rem), tol)
+                } else {
+                    ([0.0; 3], [0.0; 3])
+                };
+                let mut t = [0.0; 3];
+                let mut e = [0.0; 3];
+                for c in 0..3 {
+                    t[c] = tn[c] + n * tp[c] + tr[c];
+                    e[c] = en[c] + n * ep[c] + er[c] + 4.0 * EPS * t[c];
+                }
+                return (t, e);
+            }
+        }
+        // Integrate up to the break limit and bound the rest: the
+        // optical depth lies in [τ_c + σ_lo·Δ, τ_c + σ_hi·Δ].
+        let mut lo = a;
+        let mut hi = b;
+        for _ in 0..80 {
+            let mid = 0.5 * (lo + hi);
+            let c: f64 = dens.iter().map(|l| l.breaks(a, mid, None)).sum();
+            if c <= limit {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let xc = lo;
+        let mut v = Vec::new();
+        for l in &dens {
+            l.breaks(a, xc, Some(&mut v));
+        }
+        let (tc, ec) = self.tau_pieces(o, d, &tidy_breaks(v, a, xc), tol);
+        let (sl, sh) = m.sigma_t_bounds(o, d, xc, b);
+        let w = b - xc;
+        let mut t = [0.0; 3];
+        let mut e = [0.0; 3];
+        for c in 0..3 {
+            t[c] = tc[c] + 0.5 * (sl[c] + sh[c]) * w;
+            e[c] = ec[c] + 0.5 * (sh[c] - sl[c]) * w;
+        }
+        (t, e)
+    }
+
+    /// τ over consecutive pieces, each integrated adaptively.
+    fn tau_pieces(&self, o: Vec3, d: Vec3, pts: &[f64], tol: f64) -> (V3, V3) {
+        let total = pts[pts.len() - 1] - pts[0];
+        let mut t = [0.0; 3];
+        let mut e = [0.0; 3];
+        for w in pts.windows(2) {
+            let share = if total > 0.0 {
+                (w[1] - w[0]) / total
+            } else {
+                1.0
+            };
+            let (v, er) = self.tau_adapt(o, d, w[0], w[1], tol * share.max(1e-3), 0);
+            for c in 0..3 {
+                t[c] += v[c];
+                e[c] += er[c];
+            }
+        }
+        (t, e)
+    }
+
+    fn tau_adapt(&self, o: Vec3, d: Vec3, a: f64, b: f64, tol: f64, depth: u32) -> (V3, V3) {
+        let m = self.model;
+        let x = gk15_nodes(a, b);
+        let mut f = [[0.0; 3]; 15];
+        for i in 0..15 {
+            f[i] = m.sigma_t(o + d * x[i]);
+        }
+        self.count(15);
+        let g = gk15_combine(a, b, &f);
+        let floor = 4.0 * EPS * max3(g.abs);
+        let tiny = b - a <= 64.0 * EPS * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
+        if max3(g.error) <= tol.max(floor) || depth >= 48 || tiny {
+            let mut e = g.error;
+            for c in 0..3 {
+                e[c] += 2.0 * EPS * g.abs[c];
+            }
+            return (g.value, e);
+        }
+        let mid = 0.5 * (a + b);
+        let (l, le) = self.tau_adapt(o, d, a, mid, 0.5 * tol, depth + 1);
+        let (r, re) = self.tau_adapt(o, d, mid, b, 0.5 * tol, depth + 1);
+        (
+            [l[0] + r[0], l[1] + r[1], l[2] + r[2]],
+            [le[0] + re[0], le[1] + re[1], le[2] + re[2]],
+        )
+    }
+
+    // ---------------------------------------------------------------
+    // The source term with exact shadows.
+
+    /// S(x) with every shadow transmittance integrated, and the error
+    /// that the shadow integrals' error propagates into S.
+    pub fn source(&self, x: f64, lit: bool, scratch: &mut Vec<V3>) -> (V3, V3) {
+        let m = self.model;
+        self.count(1);
+        let tol = (0.01 * self.settings.rel_tol).max(1e-15);
+        let mut err = [0.0; 3];
+        let s = m.source(x, lit, scratch, |_, p, lr, len, uns| {
+            let (tau, e) = self.optical_depth(p, lr.direction, 0.0, len, tol);
+            let t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
+            for c in 0..3 {
+                err[c] += (uns[c] * t[c]).abs() * e[c];
+            }
+            t
+        });
+        (s, err)
+    }
+
+    // ---------------------------------------------------------------
+    // The view ray.
+
+    /// The optical-depth pass over the partition `pts` of one range.
+    fn tau_leaves(&self, pts: &[f64], tau0: V3) -> Leaves {
+        let m = self.model;
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let total = pts[pts.len() - 1] - pts[0];
+        let tol = 0.01 * self.settings.rel_tol;
+        let mut lv = Leaves {
+            starts: Vec::new(),
+            cum: Vec::new(),
+            cum_err: Vec::new(),
+            cheb: Vec::new(),
+        };
+        let mut cum = tau0;
+        let mut cum_err = [0.0; 3];
+        let mut stack: Vec<(f64, f64, u32)> = Vec::new();
+        for w in pts.windows(2).rev() {
+            stack.push((w[0], w[1], 0));
+        }
+        while let Some((a, b, depth)) = stack.pop() {
+            let ch = Cheb::fit(a, b, |t| m.sigma_t(o + d * t));
+            self.count(super::rules::CHEB_N as u64);
+            let dark = cum.iter().all(|&c| c > 800.0);
+            let share = if total > 0.0 {
+                ((b - a) / total).max(1e-3)
+            } else {
+                1.0
+            };
+            let ok = (0..3)
+                .all(|c| ch.truncation[c] <= (tol * share * cum[c].max(1.0)).max(ch.rounding[c]));
+            let tiny = b - a <= 64.0 * EPS * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
+            if ok || dark || tiny || depth >= 60 {
+                lv.starts.push(a);
+                lv.cum.push(cum);
+                lv.cum_err.push(cum_err);
+                for c in 0..3 {
+                    cum[c] += ch.total[c];
+                    cum_err[c] += ch.error[c];
+                }
+                lv.cheb.push(ch);
+            } else {
+                let mid = 0.5 * (a + b);
+                stack.push((mid, b, depth + 1));
+                stack.push((a, mid, depth + 1));
+            }
+        }
+        lv
+    }
+
+    /// GK15 of T·S on [a, b].
+    fn element(&self, a: f64, b: f64, lv: &Leaves, scratch: &mut Vec<V3>) -> Element {
+        let x = gk15_nodes(a, b);
+        let mut f = [[0.0; 3]; 15];
+        let mut prop = [0.0; 3];
+        let h = 0.5 * (b - a);
+        for i in 0..15 {
+            let (tau, _) = lv.tau(x[i]);
+            let t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
+            if t == [0.0; 3] {
+                continue;
+            }
+            let (s, e) = self.source(x[i], true, scratch);
+            for c in 0..3 {
+                f[i][c] = t[c] * s[c];
+                // The shadow error, weighted as the rule weights the node
+                // (2/15 of the half-width on average; a generous 0.25).
+                prop[c] += 0.25 * h.abs() * t[c] * e[c];
+            }
+        }
+        Element {
+            a,
+            b,
+            gk: gk15_combine(a, b, &f),
+            prop,
+            priority: 0.0,
+        }
+    }
+
+    /// L over [lo, hi] given the sorted partition `pts` (with lo and hi),
+    /// starting at optical depth `tau0`; the tolerance is max(rel·|L|,
+    /// abs) per channel.
+    pub fn integrate_range(&self, pts: &[f64], tau0: V3, rel: f64, abs: f64) -> RangeResult {
+        let lv = self.tau_leaves(pts, tau0);
+        let mut scratch = Vec::new();
+        let mut elems: Vec<Element> = pts
+            .windows(2)
+            .map(|w| self.element(w[0], w[1], &lv, &mut scratch))
+            .collect();
+        let mut val = [0.0; 3];
+        let mut err = [0.0; 3];
+        for e in &elems {
+            for c in 0..3 {
+                val[c] += e.gk.value[c];
+                err[c] += e.gk.error[c] + e.prop[c];
+            }
+        }
+        let scale: V3 =
+            std::array::from_fn(|c| (rel * val[c].abs()).max(abs).max(f64::MIN_POSITIVE));
+        let prio = |e: &Element| -> f64 {
+            let tiny = e.b - e.a <= 64.0 * EPS * e.a.abs().max(e.b.abs()).max(f64::MIN_POSITIVE);
+            if tiny {
+                return -1.0;
+            }
+            (0..3)
+                .map(|c| (e.gk.error[c] + e.prop[c]) / scale[c])
+                .fold(0.0, f64::max)
+        };
+        for e in elems.iter_mut() {
+            e.priority = prio(e);
+        }
+        let mut heap: BinaryHeap<Element> = elems.drain(..).collect();
+        let max_elements = self.settings.max_elements;
+        let mut converged;
+        loop {
+            converged = (0..3).all(|c| err[c] <= (rel * val[c].abs()).max(abs));
+            if converged || heap.len() >= max_elements {
+                break;
+            }
+            let Some(worst) = heap.pop() else { break };
+            if worst.priority < 0.0 {
+                heap.push(worst);
+                break;
+            }
+            let mid = 0.5 * (worst.a + worst.b);
+            let mut l = self.element(worst.a, mid, &lv, &mut scratch);
+            let mut r = self.element(mid, worst.b, &lv, &mut scratch);
+            l.priority = prio(&l);
+            r.priority = prio(&r);
+            for c in 0..3 {
+                val[c] += l.gk.value[c] + r.gk.value[c] - worst.gk.value[c];
+                err[c] += l.gk.error[c] + r.gk.error[c] + l.prop[c] + r.prop[c]
+                    - worst.gk.error[c]
+                    - worst.prop[c];
+            }
+            heap.push(l);
+            heap.push(r);
+        }
+        // Exact sums, and the full error.
+        let elements = heap.len();
+        let mut value = [0.0; 3];
+        let mut error = [0.0; 3];
+        for e in heap.iter() {
+            let (_, tau_err_end) = lv.tau(e.b);
+            for c in 0..3 {
+                value[c] += e.gk.value[c];
+                error[c] += e.gk.error[c]
+                    + e.prop[c]
+                    + 4.0 * EPS * e.gk.abs[c]
+                    + e.gk.value[c].abs() * tau_err_end[c];
+            }
+        }
+        let converged =
+            converged && (0..3).all(|c| error[c] <= 2.0 * (rel * value[c].abs()).max(abs));
+        let (mut tau, tau_error) = lv.total();
+        for c in 0..3 {
+            tau[c] -= tau0[c];
+        }
+        RangeResult {
+            value,
+            error,
+            tau,
+            tau_error,
+            converged,
+            elements,
+        }
+    }
+
+    /// The sorted partition of [lo, hi] of the view ray.
+    pub fn partition(&self, lo: f64, hi: f64) -> Vec<f64> {
+        let mut v = Vec::new();
+        self.view_breaks(lo, hi, Some(&mut v));
+        tidy_breaks(v, lo, hi)
+    }
+
+    /// Where the far field starts: every density is constant or periodic
+    /// with one period P beyond x₀, and no light window reaches past x₀.
+    fn far_field(&self) -> Option<(f64, f64)> {
+        let m = self.model;
+        let mut x0 = 0.0f64;
+        let mut period: Option<f64> = None;
+        for l in m.line_densities(m.ray.origin, m.ray.direction) {
+            match l.far() {
+                super::features::Far::Constant { from } => x0 = x0.max(from),
+                super::features::Far::Periodic { from, period: p } => {
+                    x0 = x0.max(from);
+                    match period {
+                        None => period = Some(p),
+                        Some(q) if (p - q).abs() <= 1e-12 * q => {}
+                        _ => return None,
+                    }
+                }
+                super::features::Far::Irregular => return None,
+            }
+        }
+        if m.lit {
+            for l in &m.lights {
+                if let Some((_, s1)) = l.window {
+                    x0 = x0.max(s1);
+                }
+            }
+        }
+        let p = period?;
+        (x0 + p < m.depth).then_some((x0, p))
+    }
+
+    /// The reference value of the whole ray.
+    pub fn run(&self) -> Reference {
+        let m = self.model;
+        let s = self.settings;
+        let d = m.depth;
+        let limit = s.break_limit as f64;
+        let rel = s.rel_tol;
+        let abs = s.abs_tol;
+        let count = self.view_breaks(0.0, d, None);
+        if count <= limit {
+            let r = self.integrate_range(&self.partition(0.0, d), [0.0; 3], rel, abs);
+            return self.finish(
+                r.value,
+                r.error,
+                r.tau,
+                r.tau_error,
+                r.converged,
+                String::new(),
+            );
+        }
+        if let Some((x0, p)) = self.far_field() {
+            if self.view_breaks(0.0, x0, None) <= limit {
+                return self.periodic(x0, p);
+            }
+        }
+        self.tail()
+    }
+
+    fn finish(
+        &self,
+        value: V3,
+        error: V3,
+        tau: V3,
+        tau_error: V3,
+        converged: bool,
+        note: String,
+    ) -> Reference {
+        let t: V3 = std::array::from_fn(|c| (-tau[c]).exp());
+        Reference {
+            value,
+            error,
+            transmittance: t,
+            transmittance_error: std::array::from_fn(|c| {
+                t[c] * tau_error[c].min(1.0) + 2.0 * EPS * t[c]
+            }),
+            how: How::Quadrature,
+            converged,
+            evaluations: self.evaluations(),
+            note,
+        }
+    }
+
+    /// Near field, one period summed as a geometric series, remainder.
+    fn periodic(&self, x0: f64, p: f64) -> Reference {
+        let s = self.settings;
+        let d = self.model.depth;
+        let near = self.integrate_range(&self.partition(0.0, x0), [0.0; 3], s.rel_tol, s.abs_tol);
+        let n = ((d - x0) / p).floor();
+        let rem = (d - x0 - n * p).max(0.0);
+        let one = self.integrate_range(
+            &self.partition(x0, x0 + p),
+            [0.0; 3],
+            0.1 * s.rel_tol,
+            1e-300,
+        );
+        let last = if rem > 0.0 {
+            self.integrate_range(
+                &self.partition(x0, x0 + rem),
+                [0.0; 3],
+                0.1 * s.rel_tol,
+                1e-300,
+            )
+        } else {
+            RangeResult::default()
+        };
+        let mut value = [0.0; 3];
+        let mut error = [0.0; 3];
+        let mut tau = [0.0; 3];
+        let mut tau_error = [0.0; 3];
+        for c in 0..3 {
+            let tn = (-near.tau[c]).exp();
+            let tp = one.tau[c];
+            let g = if tp == 0.0 {
+                n
+            } else {
+                (-(-n * tp).exp_m1()) / (-(-tp).exp_m1())
+            };
+            // dG/dτ_P ≤ G·min(N, 1/τ_P): the period's τ error propagated.
+            let sens = g * n.min(if tp > 0.0 { 1.0 / tp } else { n });
+            let decay = (-n * tp).exp();
+            let far = tn * (one.value[c] * g + decay * last.value[c]);
+            value[c] = near.value[c] + far;
+            error[c] = near.error[c]
+                + tn * (one.error[c] * g + decay * last.error[c])
+                + far.abs() * near.tau_error[c]
+                + tn * one.value[c].abs() * sens * one.tau_error[c]
+                + 4.0 * EPS * far.abs();
+            tau[c] = near.tau[c] + n * tp + last.tau[c];
+            tau_error[c] = near.tau_error[c] + n * one.tau_error[c] + last.tau_error[c];
+        }
+        let converged = near.converged
+            && one.converged
+            && (rem == 0.0 || last.converged)
+            && (0..3).all(|c| error[c] <= 2.0 * (s.rel_tol * value[c].abs()).max(s.abs_tol));
+        self.finish(
+            value,
+            error,
+            tau,
+            tau_error,
+            converged,
+            format!("periodic far field: {n} periods of {p:e} summed from x = {x0:e}"),
+        )
+    }
+
+    /// Integrate up to the break limit, bound the rest.
+    fn tail(&self) -> Reference {
+        let m = self.model;
+        let s = self.settings;
+        let d = m.depth;
+        let limit = s.break_limit as f64;
+        let (mut lo, mut hi) = (0.0, d);
+        for _ in 0..100 {
+            let mid = 0.5 * (lo + hi);
+            if self.view_breaks(0.0, mid, None) <= limit {
+                lo = mid;
+            } else {
+                hi = mid;
+            }
+        }
+        let xc = lo;
+        let near = self.integrate_range(&self.partition(0.0, xc), [0.0; 3], s.rel_tol, s.abs_tol);
+        let sup = m.source_sup(xc, d);
+        let (sl, sh) = m.sigma_t_bounds(m.ray.origin, m.ray.direction, xc, d);
+        let w = d - xc;
+        let mut value = near.value;
+        let mut error = near.error;
+        let mut tau = [0.0; 3];
+        let mut tau_error = [0.0; 3];
+        for c in 0..3 {
+            let tc = (-near.tau[c]).exp();
+            let len = if sl[c] * w > 1e-8 {
+                -(-sl[c] * w).exp_m1() / sl[c]
+            } else {
+                w
+            };
+            let bound = tc * sup[c] * len;
+            // The tail lies in [0, bound]: report its midpoint.
+            value[c] += 0.5 * bound;
+            error[c] += 0.5 * bound;
+            tau[c] = near.tau[c] + 0.5 * (sl[c] + sh[c]) * w;
+            tau_error[c] = near.tau_error[c] + 0.5 * (sh[c] - sl[c]) * w;
+        }
+        let converged = near.converged
+            && (0..3).all(|c| error[c] <= 2.0 * (s.rel_tol * value[c].abs()).max(s.abs_tol));
+        self.finish(
+            value,
+            error,
+            tau,
+            tau_error,
+            converged,
+            format!("ray too long to resolve: integrated to x = {xc:e}, the rest bounded"),
+        )
+    }
+}
