@@ -119,30 +119,52 @@ pub fn f_integral(u: f64, v1: f64, v2: f64) -> (f64, f64) {
             w * f(x)
         }
     };
-    let t_max = 4.0;
+    // Neumaier-compensated sums, so that thousands of terms add no
+    // rounding drift.
+    struct Sum(f64, f64);
+    impl Sum {
+        fn add(&mut self, x: f64) {
+            let t = self.0 + x;
+            if self.0.abs() >= x.abs() {
+                self.1 += (self.0 - t) + x;
+            } else {
+                self.1 += (x - t) + self.0;
+            }
+            self.0 = t;
+        }
+        fn get(&self) -> f64 {
+            self.0 + self.1
+        }
+    }
+    let t_max = 4.5;
     let mut h = 0.5;
-    let mut sum = term(0.0);
+    let mut sum = Sum(term(0.0), 0.0);
     let mut k = 1;
     while k as f64 * h <= t_max {
         let t = k as f64 * h;
-        sum += term(t) + term(-t);
+        sum.add(term(t));
+        sum.add(term(-t));
         k += 1;
     }
-    let mut est = h * sum;
+    let mut est = h * sum.get();
     let mut err = f64::INFINITY;
-    for _ in 0..10 {
+    for _ in 0..12 {
         h *= 0.5;
         // Add the odd points of the finer grid.
         let mut k = 1;
         while k as f64 * h <= t_max {
             let t = k as f64 * h;
-            sum += term(t) + term(-t);
+            sum.add(term(t));
+            sum.add(term(-t));
             k += 2;
         }
-        let new = h * sum;
+        let new = h * sum.get();
         err = (new - est).abs();
         est = new;
-        if err <= 1e-16 * est.abs() {
+        // The error of the finer level is far below the difference once
+        // the rule converges (double-exponential convergence); two levels
+        // agreeing to a few ulp end it.
+        if err <= 4.0 * EPS * est.abs() {
             break;
         }
     }

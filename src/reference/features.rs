@@ -47,6 +47,7 @@ pub const RAMP_MOD: f64 = 1.00001;
 
 /// Appends the t in [lo, hi] where v0 + v1·t = offset + n·step for an
 /// integer n in [n_min, n_max]; returns how many there are.
+#[allow(clippy::too_many_arguments)]
 fn lattice_hits(
     v0: f64,
     v1: f64,

@@ -23,6 +23,10 @@
 //! The reference module reads `scene` and `sampling` (intervals, plans,
 //! switches); `sampling` never reads it.
 
+// Per-channel arithmetic indexes several [f64; 3] arrays by one channel
+// index, and `!(b > a)` is used on purpose so that NaN takes the guard.
+#![allow(clippy::needless_range_loop, clippy::neg_cmp_op_on_partial_ord)]
+
 pub mod analytic;
 pub mod cache;
 pub mod features;

@@ -179,7 +179,19 @@ pub fn moments_on(
     let (x0, x1) = (spec.s0 + u0 * spec.ds, spec.s0 + u1 * spec.ds);
     let mut br = Vec::new();
     q.view_breaks(x0.min(x1), x0.max(x1), Some(&mut br));
-    let us: Vec<f64> = br.iter().map(|&x| (x - spec.s0) / spec.ds).collect();
+    let mut us: Vec<f64> = br.iter().map(|&x| (x - spec.s0) / spec.ds).collect();
+    // e^{−σ_t·u·ds} may fall off in a thin layer at u = 0: breakpoints
+    // where σ̄·u·ds = 1/4, 1/2, 1, … keep the first nodes inside it.
+    let m = q.model;
+    let (_, hi) = m.sigma_t_bounds(m.ray.origin, m.ray.direction, x0.min(x1), x0.max(x1));
+    let sbar = hi[0].max(hi[1]).max(hi[2]) * spec.ds.abs();
+    if sbar > 0.25 {
+        let mut level = 0.25;
+        while level < 700.0 && level < sbar {
+            us.push(level / sbar);
+            level *= 2.0;
+        }
+    }
     let pts = tidy_breaks(us, u0, u1);
     let rel = q.settings.rel_tol;
     let abs = q.settings.abs_tol;

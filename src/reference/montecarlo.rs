@@ -266,8 +266,17 @@ pub fn estimate_model(model: &Model, samples: u64, seed: u64) -> McEstimate {
             }
         }
     }
-    let cd = view.control_depth(d);
-    let rate = cd.iter().cloned().fold(f64::INFINITY, f64::min) / d;
+    // The exponential component's rate: the smallest channel's mean of
+    // the extinction bounds (so a density bounded below by 0 still gets
+    // one).
+    let mut mid = [0.0; 3];
+    for &(t0, t1, lo, _) in &view.pieces {
+        let (_, hi) = model.sigma_t_bounds(o, dir, t0, t1);
+        for c in 0..3 {
+            mid[c] += 0.5 * (lo[c] + hi[c]) * (t1 - t0);
+        }
+    }
+    let rate = mid.iter().cloned().fold(f64::INFINITY, f64::min) / d;
     if rate * d > 0.5 && rate.is_finite() {
         comps.push(Component::Exponential { rate, len: d });
     }

@@ -556,6 +556,31 @@ impl<'m> Quadrature<'m> {
         lv
     }
 
+    /// The x where channel c's cumulative optical depth reaches `level`,
+    /// if it does within the leaves.
+    fn depth_point(&self, lv: &Leaves, c: usize, level: f64) -> Option<f64> {
+        let n = lv.cheb.len();
+        let end = lv.cum[n - 1][c] + lv.cheb[n - 1].total[c];
+        if !(end > level) || !(lv.cum[0][c] < level) {
+            return None;
+        }
+        let i = lv.cum.partition_point(|t| t[c] <= level).saturating_sub(1);
+        let ch = &lv.cheb[i];
+        let (mut a, mut b) = (ch.a, ch.b);
+        for _ in 0..64 {
+            let m = 0.5 * (a + b);
+            if m <= a || m >= b {
+                break;
+            }
+            if lv.cum[i][c] + ch.tau(m)[c] < level {
+                a = m;
+            } else {
+                b = m;
+            }
+        }
+        Some(0.5 * (a + b))
+    }
+
     /// GK15 of T·S on [a, b].
     fn element(&self, a: f64, b: f64, lv: &Leaves, scratch: &mut Vec<V3>) -> Element {
         let x = gk15_nodes(a, b);
@@ -590,6 +615,28 @@ impl<'m> Quadrature<'m> {
     /// abs) per channel.
     pub fn integrate_range(&self, pts: &[f64], tau0: V3, rel: f64, abs: f64) -> RangeResult {
         let lv = self.tau_leaves(pts, tau0);
+        // Where the optical depth from the range start reaches 1/4, 1/2, 1,
+        // 2, … 512 in some channel: an optically thick ray's radiance lives
+        // in a thin layer that the first Kronrod nodes would step over.
+        let mut extra = Vec::new();
+        for c in 0..3 {
+            let mut level = 0.25;
+            while level < 700.0 {
+                match self.depth_point(&lv, c, tau0[c] + level) {
+                    Some(x) => extra.push(x),
+                    None => break,
+                }
+                level *= 2.0;
+            }
+        }
+        let merged;
+        let pts = if extra.is_empty() {
+            pts
+        } else {
+            extra.extend_from_slice(pts);
+            merged = tidy_breaks(extra, pts[0], pts[pts.len() - 1]);
+            &merged[..]
+        };
         let mut scratch = Vec::new();
         let mut elems: Vec<Element> = pts
             .windows(2)
