@@ -49,6 +49,9 @@ use std::collections::BinaryHeap;
 
 const EPS: f64 = f64::EPSILON;
 
+/// An upper estimate of the breakpoints one light adds to a ray.
+const LIGHT_BREAKS_BOUND: f64 = 32.0;
+
 /// The quadrature of one model under one set of settings.
 pub struct Quadrature<'m> {
     pub model: &'m Model,
@@ -191,13 +194,18 @@ impl<'m> Quadrature<'m> {
             n += ld.breaks(lo, hi, out.as_deref_mut());
         }
         if m.lit {
-            let mut v = Vec::new();
-            for j in 0..m.lights.len() {
-                self.light_breaks(j, lo, hi, &mut v);
-            }
-            n += v.len() as f64;
-            if let Some(out) = out {
-                out.extend(v);
+            match out {
+                Some(out) => {
+                    let before = out.len();
+                    for j in 0..m.lights.len() {
+                        self.light_breaks(j, lo, hi, out);
+                    }
+                    n += (out.len() - before) as f64;
+                }
+                // Counting only: a light adds at most a few dozen points
+                // (window ends, cone crossings, closest-approach hints,
+                // shadow jumps), so skip the root finding.
+                None => n += LIGHT_BREAKS_BOUND * m.lights.len() as f64,
             }
         }
         n
