@@ -309,6 +309,188 @@ fn airlight_sun_2005_on_four_geometries() {
     report("airlight (Sun et al. 2005)", &rels);
 }
 
+fn spot_at(z: f64, radius: f64, falloff: f64) -> Light {
+    let mut l = Light::point(Vec3::new(0.0, 3.0, z));
+    l.kind = mediabench::scene::LightKind::Spot {
+        point_at: Vec3::new(0.0, 0.0, z),
+        cos_radius: radius.to_radians().cos(),
+        cos_falloff: falloff.to_radians().cos(),
+        tightness: 0.0,
+    };
+    l
+}
+
+/// Harder scenes than the catalogue has yet: a spherical density in a
+/// sphere, a 1e-3-wide Gaussian spike, checker steps under a spotlight,
+/// 500 sinusoidal bands, noise at optical depth 1e3 lit from inside, a
+/// 0.01° spotlight, a
+/// 2e10 sky ray with an attenuated point light, eight spotlights in a
+/// gradient, and two overlapping media (step and Henyey–Greenstein shell)
+/// with a shadowless light.
+fn stress_scenes() -> Vec<(&'static str, Scene)> {
+    use mediabench::scene::Phase;
+    let spot = spot_at;
+    let mut cases: Vec<(&str, Scene)> = vec![];
+    let mut m = Medium::empty();
+    m.scattering = Rgb::new(0.5, 1.0, 2.0);
+    m.densities.push(Density::new(Pattern::Spherical));
+    let mut l = Light::point(Vec3::new(3.0, 0.0, 0.5));
+    l.fade_distance = 1.0;
+    l.fade_power = 2.0;
+    cases.push((
+        "spherical+point",
+        scene(
+            Ray {
+                origin: Vec3::new(0.1, 0.0, -1.5),
+                direction: Vec3::new(0.0, 0.0, 1.0),
+            },
+            Container::Sphere {
+                center: Vec3::new(0.0, 0.0, 0.0),
+                radius: 1.5,
+            },
+            vec![m],
+            vec![l.clone()],
+        ),
+    ));
+    let mut m = Medium::empty();
+    m.emission = Rgb::new(1.0, 1.0, 1.0);
+    m.absorption = Rgb::new(1.0, 2.0, 3.0);
+    let mut d = Density::new(Pattern::Gaussian { width: 1e-3 });
+    d.inverse = d.inverse.then_translate(Vec3::new(0.0, 0.0, 0.4137));
+    m.densities.push(d);
+    cases.push(("gauss spike", scene(z_ray(), slab(1.0), vec![m], vec![])));
+    let mut m = Medium::empty();
+    m.scattering = Rgb::new(0.5, 1.0, 2.0);
+    let mut d = Density::new(Pattern::Checker { low: 0.1 });
+    d.inverse = d.inverse.then_scale(Vec3::new(0.1, 0.1, 0.1));
+    m.densities.push(d);
+    cases.push((
+        "checker+spot",
+        scene(
+            Ray {
+                origin: Vec3::new(0.03, 0.07, 0.0),
+                direction: Vec3::new(0.0, 0.0, 1.0),
+            },
+            slab(2.0),
+            vec![m],
+            vec![spot(1.0, 3.0, 8.0)],
+        ),
+    ));
+    let mut m = Medium::empty();
+    m.scattering = Rgb::new(0.2, 0.4, 0.8);
+    m.emission = Rgb::new(0.1, 0.1, 0.1);
+    m.densities.push(Density::new(Pattern::Bands {
+        axis: Vec3::new(0.0, 0.0, 1.0),
+        frequency: 50.0,
+    }));
+    cases.push((
+        "bands 500 periods + point",
+        scene(z_ray(), slab(10.0), vec![m], vec![l.clone()]),
+    ));
+    let mut m = Medium::empty();
+    m.absorption = Rgb::new(1e3, 1e3, 1e3);
+    m.scattering = Rgb::new(10.0, 20.0, 30.0);
+    m.densities.push(Density::new(Pattern::Noise { seed: 4 }));
+    // A light inside the container: POV-Ray applies no shadow attenuation
+    // when the shadow ray reaches the light before the surface.
+    let mut inner = Light::point(Vec3::new(0.05, 0.0, 0.002));
+    inner.fade_distance = 0.1;
+    inner.fade_power = 1.0;
+    cases.push((
+        "noise od 1e3 + inner light",
+        scene(z_ray(), slab(1.0), vec![m], vec![inner]),
+    ));
+    let mut m = Medium::empty();
+    m.scattering = Rgb::new(0.5, 1.0, 2.0);
+    cases.push((
+        "0.01 deg spot",
+        scene(
+            z_ray(),
+            slab(1.0),
+            vec![m.clone()],
+            vec![spot(0.5, 0.005, 0.01)],
+        ),
+    ));
+    let mut lm = Light::point(Vec3::new(1e3, 50.0, 5e3));
+    lm.media_attenuation = true;
+    let mut fog = Medium::empty();
+    fog.scattering = Rgb::new(1e-4, 2e-4, 3e-4);
+    cases.push((
+        "sky fog + point attenuated",
+        scene(
+            z_ray(),
+            Container::Atmosphere { depth: None },
+            vec![fog.clone()],
+            vec![lm],
+        ),
+    ));
+    let mut m = Medium::empty();
+    m.scattering = Rgb::new(0.05, 0.1, 0.2);
+    let mut d = Density::new(Pattern::Gradient {
+        vector: Vec3::new(0.0, 1.0, 1.0),
+    });
+    d.inverse = d.inverse.then_scale(Vec3::new(0.37, 0.37, 0.37));
+    m.densities.push(d);
+    let spots: Vec<Light> = (0..8).map(|k| spot(k as f64 + 0.5, 5.0, 5.0)).collect();
+    cases.push((
+        "spot8 in gradient",
+        scene(z_ray(), slab(8.0), vec![m], spots),
+    ));
+    let mut a = Medium::empty();
+    a.absorption = Rgb::new(0.3, 0.3, 0.3);
+    a.emission = Rgb::new(0.2, 0.1, 0.0);
+    a.densities.push(Density::new(Pattern::Step {
+        min: Vec3::new(-1.0, -1.0, 0.3),
+        max: Vec3::new(1.0, 1.0, 0.6),
+    }));
+    let mut b = Medium::empty();
+    b.scattering = Rgb::new(0.4, 0.4, 0.4);
+    b.phase = Phase::HenyeyGreenstein { eccentricity: 0.7 };
+    b.densities.push(Density::new(Pattern::Shell {
+        radius: 0.5,
+        thickness: 0.1,
+    }));
+    let mut sl = Light::point(Vec3::new(-2.5, 1.0, 0.2));
+    sl.shadowless = true;
+    cases.push((
+        "two media step+shell",
+        scene(
+            Ray {
+                origin: Vec3::new(0.05, 0.0, 0.0),
+                direction: Vec3::new(0.0, 0.0, 1.0),
+            },
+            slab(1.0),
+            vec![a, b],
+            vec![l.clone(), sl],
+        ),
+    ));
+    cases
+}
+
+#[test]
+fn monte_carlo_agrees_with_quadrature_on_stress_scenes() {
+    // 1e5 samples each, seed 1; |z| ≤ 4 per channel (α = 6.3e-5 per
+    // channel, about 1.7e-3 over the 27 channels). Every reference must
+    // converge to the target accuracy.
+    let physics = Physics::default();
+    for (name, s) in stress_scenes() {
+        let start = std::time::Instant::now();
+        let r = truth(&s, &physics, &Settings::default()).unwrap();
+        let took = start.elapsed();
+        assert!(r.converged, "{name}: {r:?}");
+        let mc = montecarlo::estimate(&s, &physics, 100_000, 1).unwrap();
+        let z = mc.z_scores(&r);
+        println!(
+            "stress {name:<28} {:>9.3} ms  z = ({:+.2}, {:+.2}, {:+.2})",
+            took.as_secs_f64() * 1e3,
+            z[0],
+            z[1],
+            z[2]
+        );
+        assert!(z.iter().all(|z| z.abs() <= 4.0), "{name}: z = {z:?}");
+    }
+}
+
 #[test]
 fn monte_carlo_agrees_with_quadrature_on_every_catalogue_scene() {
     // 1e5 samples per scene, seed 2026. Each channel's |z| ≤ 4: per test a

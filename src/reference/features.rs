@@ -265,6 +265,20 @@ impl<'a> LineDensity<'a> {
         }
     }
 
+    /// True when the density is constant between its breakpoints (hard
+    /// steps, shells, checkers, or any pattern that does not vary along
+    /// this line).
+    pub fn piecewise_constant(&self) -> bool {
+        self.q1.dot(self.q1) == 0.0
+            || matches!(
+                self.density.pattern,
+                Pattern::Constant
+                    | Pattern::Step { .. }
+                    | Pattern::Shell { .. }
+                    | Pattern::Checker { .. }
+            )
+    }
+
     /// How the density behaves for large t.
     pub fn far(&self) -> Far {
         let (q0, q1) = (self.q0, self.q1);
@@ -416,11 +430,17 @@ pub fn cone_crossings(o: Vec3, d: Vec3, apex: Vec3, axis: Vec3, c: f64, out: &mu
         }
         return;
     }
+    // (w·a)² = c²|w|² with w = v + t d, written as
+    // s²(w·a)² = c²|w⊥|², s² = (1 − c)(1 + c): well conditioned for the
+    // narrow cones where 1 − c² is tiny.
+    let s2 = (1.0 - c) * (1.0 + c);
     let c2 = c * c;
+    let dp = d - axis * k1;
+    let vp = v - axis * k2;
     quadratic_roots(
-        k1 * k1 - c2 * d.dot(d),
-        2.0 * (k1 * k2 - c2 * v.dot(d)),
-        k2 * k2 - c2 * v.dot(v),
+        s2 * k1 * k1 - c2 * dp.dot(dp),
+        2.0 * (s2 * k1 * k2 - c2 * vp.dot(dp)),
+        s2 * k2 * k2 - c2 * vp.dot(vp),
         out,
     );
 }

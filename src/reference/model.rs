@@ -266,11 +266,64 @@ impl Model {
             return None;
         }
         let lr = l.prepared.ray_from(p);
-        let att = l.prepared.attenuation(p, &lr);
+        let att = self.attenuation(j, p, &lr);
         if att == 0.0 {
             return None;
         }
         Some(([l.color[0] * att, l.color[1] * att, l.color[2] * att], lr))
+    }
+
+    /// `PreparedLight::attenuation`, evaluated so that narrow spotlights
+    /// keep full precision: the spline position uses 1 − cos θ from the
+    /// perpendicular distance, (1 − cos f) − (1 − cos θ) instead of
+    /// cos θ − cos f, which would lose about log10(1/(1 − cos f)) digits
+    /// (8 for a 0.01° spot). Mathematically the same function; other
+    /// lights use the shared code unchanged.
+    pub fn attenuation(&self, j: usize, p: Vec3, lr: &LightRay) -> f64 {
+        let l = &self.lights[j];
+        let LightKind::Spot {
+            cos_radius,
+            cos_falloff,
+            tightness,
+            ..
+        } = l.prepared.light.kind
+        else {
+            return l.prepared.attenuation(p, lr);
+        };
+        let light = &l.prepared.light;
+        let axis = l.prepared.axis;
+        let v = p - light.location;
+        let len = v.length();
+        if !(len > 0.0) {
+            return l.prepared.attenuation(p, lr);
+        }
+        let cos_theta = v.dot(axis) / len;
+        if cos_theta <= 0.0 {
+            return 0.0;
+        }
+        let cr = Vec3::new(
+            v.y * axis.z - v.z * axis.y,
+            v.z * axis.x - v.x * axis.z,
+            v.x * axis.y - v.y * axis.x,
+        );
+        let sin2 = cr.dot(cr) / (len * len);
+        let one_minus = sin2 / (1.0 + cos_theta);
+        let mut att = cos_theta.powf(tightness);
+        if cos_radius > 0.0 && cos_theta < cos_radius {
+            let (omf, omr) = (1.0 - cos_falloff, 1.0 - cos_radius);
+            if one_minus > omf {
+                return 0.0;
+            }
+            let q = ((omf - one_minus) / (omf - omr)).clamp(0.0, 1.0);
+            att *= (3.0 - 2.0 * q) * q * q;
+        }
+        if light.inverse_square {
+            return att / (lr.distance * lr.distance);
+        }
+        if att > 0.0 && light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
+            att *= 2.0 / (1.0 + (lr.distance / light.fade_distance).powf(light.fade_power));
+        }
+        att
     }
 
     /// S(x): emission plus, when `lit`, in-scattering from every light
@@ -456,6 +509,50 @@ pub fn phase_sup(p: &Phase) -> f64 {
             } else {
                 (1.0 + g) / ((1.0 - g) * (1.0 - g))
             }
+        }
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::scene::{Light, Medium};
+
+    #[test]
+    fn stable_spot_attenuation_matches_the_shared_code() {
+        let mut l = Light::point(Vec3::new(0.0, 3.0, 0.5));
+        l.kind = LightKind::Spot {
+            point_at: Vec3::new(0.0, 0.0, 0.5),
+            cos_radius: 4f64.to_radians().cos(),
+            cos_falloff: 9f64.to_radians().cos(),
+            tightness: 3.0,
+        };
+        l.fade_distance = 2.0;
+        l.fade_power = 1.5;
+        let mut m = Medium::empty();
+        m.scattering = crate::color::Rgb::new(1.0, 1.0, 1.0);
+        let s = Scene {
+            name: "t".into(),
+            description: String::new(),
+            tags: vec![],
+            ray: Ray {
+                origin: Vec3::new(0.0, 0.0, 0.0),
+                direction: Vec3::new(0.0, 0.0, 1.0),
+            },
+            container: Container::Box {
+                min: Vec3::new(-2.0, -2.0, 0.0),
+                max: Vec3::new(2.0, 2.0, 1.0),
+            },
+            media: vec![m],
+            lights: vec![l],
+        };
+        let model = Model::new(&s, &Physics::default()).unwrap();
+        for i in 0..=100 {
+            let p = Vec3::new(0.01 * i as f64 - 0.5, 0.1, 0.013 * i as f64);
+            let lr = model.lights[0].prepared.ray_from(p);
+            let a = model.attenuation(0, p, &lr);
+            let b = model.lights[0].prepared.attenuation(p, &lr);
+            assert!((a - b).abs() <= 1e-12, "{p:?}: {a} vs {b}");
         }
     }
 }

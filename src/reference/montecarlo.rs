@@ -12,7 +12,9 @@
 //!   piecewise control σ_c (the lower bound of σ_t on each piece) and a
 //!   residual majorant μ ≥ max_channel(σ̄ − σ_c), tentative collisions at
 //!   rate μ and T̂ = e^{−∫σ_c}·Π(1 − (σ_t(x_i) − σ_c)/μ), unbiased for any
-//!   valid bounds. Constant media get μ = 0, so T̂ is exact there;
+//!   valid bounds. Constant media get μ = 0, so T̂ is exact there. Once
+//!   the tracked product falls below 0.05, Russian roulette ends or
+//!   reweights the walk (unbiased), bounding the cost in thick media;
 //! - Ŝ the model's source term with every shadow transmittance estimated
 //!   the same way along the shadow ray.
 //!
@@ -126,7 +128,12 @@ impl Tracker<'_> {
     /// Residual ratio tracking of T over [0, x] of the line o + t·d.
     fn transmittance(&mut self, maj: &Majorant, o: Vec3, d: Vec3, x: f64) -> V3 {
         let tau = maj.control_depth(x);
-        let mut t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
+        let t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
+        if t == [0.0; 3] {
+            return t;
+        }
+        // The product of the ratio-tracking factors.
+        let mut f = [1.0; 3];
         for &(t0, t1, lo, mu) in &maj.pieces {
             if t0 >= x {
                 break;
@@ -144,16 +151,31 @@ impl Tracker<'_> {
                 self.collisions += 1;
                 let sig = self.model.sigma_t(o + d * s);
                 for c in 0..3 {
-                    t[c] *= 1.0 - ((sig[c] - lo[c]) / mu).clamp(0.0, 1.0);
+                    f[c] *= 1.0 - ((sig[c] - lo[c]) / mu).clamp(0.0, 1.0);
                 }
-                if t == [0.0; 3] {
-                    return t;
+                // Russian roulette once the tracked factor is small: go on
+                // with probability q and weight 1/q (unbiased), so a thick
+                // medium under a loose majorant costs a bounded number of
+                // collisions.
+                let fm = f[0].max(f[1]).max(f[2]);
+                if fm < ROULETTE {
+                    let q = fm / ROULETTE;
+                    if q > 0.0 && self.u() < q {
+                        for fc in f.iter_mut() {
+                            *fc /= q;
+                        }
+                    } else {
+                        return [0.0; 3];
+                    }
                 }
             }
         }
-        t
+        [t[0] * f[0], t[1] * f[1], t[2] * f[2]]
     }
 }
+
+/// The tracked factor below which Russian roulette starts.
+const ROULETTE: f64 = 0.05;
 
 /// One component of the position mixture.
 enum Component {

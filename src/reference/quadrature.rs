@@ -76,12 +76,20 @@ impl Leaves {
     /// τ at x, and its error.
     fn tau(&self, x: f64) -> (V3, V3) {
         let i = self.index(x);
-        let t = self.cheb[i].tau(x);
+        let ch = &self.cheb[i];
+        let t = ch.tau(x);
+        // Rounding grows with the distance into the leaf; truncation is
+        // taken whole.
+        let frac = if ch.b > ch.a {
+            ((x - ch.a) / (ch.b - ch.a)).clamp(0.0, 1.0)
+        } else {
+            1.0
+        };
         let mut out = [0.0; 3];
         let mut err = [0.0; 3];
         for c in 0..3 {
             out[c] = self.cum[i][c] + t[c];
-            err[c] = self.cum_err[i][c] + self.cheb[i].error[c];
+            err[c] = self.cum_err[i][c] + ch.truncation[c] + frac * ch.rounding[c];
         }
         (out, err)
     }
@@ -360,16 +368,18 @@ impl<'m> Quadrature<'m> {
             );
         }
         let dens = m.line_densities(o, d);
+        let pc = dens.iter().all(|l| l.piecewise_constant());
         let limit = self.settings.break_limit as f64;
-        let count: f64 = dens.iter().map(|l| l.breaks(a, b, None)).sum();
-        if count <= limit {
+        let collect = |lo: f64, hi: f64| {
             let mut v = Vec::new();
             for l in &dens {
-                l.breaks(a, b, Some(&mut v));
+                l.breaks(lo, hi, Some(&mut v));
             }
-            return self.tau_pieces(o, d, &tidy_breaks(v, a, b), tol);
-        }
-        // Far along the line: constant or periodic with one period.
+            tidy_breaks(v, lo, hi)
+        };
+        // Constant or periodic with one period P past x₀: sum the periods
+        // when there are at least a few of them (the density repeats along
+        // any line, so one period's τ serves for all).
         let mut x0 = a;
         let mut period: Option<f64> = None;
         let mut ok = true;
@@ -387,22 +397,15 @@ impl<'m> Quadrature<'m> {
                 super::features::Far::Irregular => ok = false,
             }
         }
-        let near_count: f64 = dens.iter().map(|l| l.breaks(a, x0.min(b), None)).sum();
-        if let (true, Some(p)) = (ok && near_count <= limit, period) {
-            if x0 < b {
-                let collect = |lo: f64, hi: f64| {
-                    let mut v = Vec::new();
-                    for l in &dens {
-                        l.breaks(lo, hi, Some(&mut v));
-                    }
-                    tidy_breaks(v, lo, hi)
-                };
-                let (tn, en) = self.tau_pieces(o, d, &collect(a, x0), tol);
-                let n = ((b - x0) / p).floor();
+        if let (true, Some(p)) = (ok, period) {
+            let n = ((b - x0) / p).floor();
+            let near_count: f64 = dens.iter().map(|l| l.breaks(a, x0.min(b), None)).sum();
+            if n >= 4.0 && near_count <= limit {
+                let (tn, en) = self.tau_pieces(o, d, &collect(a, x0), tol, pc);
                 let rem = (b - x0 - n * p).max(0.0);
-                let (tp, ep) = self.tau_pieces(o, d, &collect(x0, x0 + p), tol / n.max(1.0));
+                let (tp, ep) = self.tau_pieces(o, d, &collect(x0, x0 + p), tol / n, pc);
                 let (tr, er) = if rem > 0.0 {
-                    self.tau_pieces(o, d, &collect(x0, x0 + rem), tol)
+                    self.tau_pieces(o, d, &collect(x0, x0 + rem), tol, pc)
                 } else {
                     ([0.0; 3], [0.0; 3])
                 };
@@ -414,6 +417,10 @@ impl<'m> Quadrature<'m> {
                 }
                 return (t, e);
             }
+        }
+        let count: f64 = dens.iter().map(|l| l.breaks(a, b, None)).sum();
+        if count <= limit {
+            return self.tau_pieces(o, d, &collect(a, b), tol, pc);
         }
         // Integrate up to the break limit and bound the rest: the
         // optical depth lies in [τ_c + σ_lo·Δ, τ_c + σ_hi·Δ].
@@ -429,11 +436,7 @@ impl<'m> Quadrature<'m> {
             }
         }
         let xc = lo;
-        let mut v = Vec::new();
-        for l in &dens {
-            l.breaks(a, xc, Some(&mut v));
-        }
-        let (tc, ec) = self.tau_pieces(o, d, &tidy_breaks(v, a, xc), tol);
+        let (tc, ec) = self.tau_pieces(o, d, &collect(a, xc), tol, pc);
         let (sl, sh) = m.sigma_t_bounds(o, d, xc, b);
         let w = b - xc;
         let mut t = [0.0; 3];
@@ -446,10 +449,25 @@ impl<'m> Quadrature<'m> {
     }
 
     /// τ over consecutive pieces, each integrated adaptively.
-    fn tau_pieces(&self, o: Vec3, d: Vec3, pts: &[f64], tol: f64) -> (V3, V3) {
+    /// With `pc` every density is constant on each piece, and the
+    /// midpoint value times the length is exact.
+    fn tau_pieces(&self, o: Vec3, d: Vec3, pts: &[f64], tol: f64, pc: bool) -> (V3, V3) {
         let total = pts[pts.len() - 1] - pts[0];
         let mut t = [0.0; 3];
         let mut e = [0.0; 3];
+        if pc {
+            for w in pts.windows(2) {
+                let s = self.model.sigma_t(o + d * (0.5 * (w[0] + w[1])));
+                for c in 0..3 {
+                    t[c] += s[c] * (w[1] - w[0]);
+                }
+            }
+            self.count(pts.len() as u64);
+            for c in 0..3 {
+                e[c] = 4.0 * EPS * t[c] * (1.0 + (pts.len() as f64).sqrt());
+            }
+            return (t, e);
+        }
         for w in pts.windows(2) {
             let share = if total > 0.0 {
                 (w[1] - w[0]) / total
@@ -655,7 +673,7 @@ impl<'m> Quadrature<'m> {
         for e in &elems {
             for c in 0..3 {
                 val[c] += e.gk.value[c];
-                err[c] += e.gk.error[c] + e.prop[c];
+                err[c] += e.gk.error[c];
             }
         }
         let scale: V3 =
@@ -665,9 +683,9 @@ impl<'m> Quadrature<'m> {
             if tiny {
                 return -1.0;
             }
-            (0..3)
-                .map(|c| (e.gk.error[c] + e.prop[c]) / scale[c])
-                .fold(0.0, f64::max)
+            // Refinement follows the rule's own error: the shadow error
+            // (prop) does not shrink by bisection and is only reported.
+            (0..3).map(|c| e.gk.error[c] / scale[c]).fold(0.0, f64::max)
         };
         for e in elems.iter_mut() {
             e.priority = prio(e);
@@ -692,9 +710,7 @@ impl<'m> Quadrature<'m> {
             r.priority = prio(&r);
             for c in 0..3 {
                 val[c] += l.gk.value[c] + r.gk.value[c] - worst.gk.value[c];
-                err[c] += l.gk.error[c] + r.gk.error[c] + l.prop[c] + r.prop[c]
-                    - worst.gk.error[c]
-                    - worst.prop[c];
+                err[c] += l.gk.error[c] + r.gk.error[c] - worst.gk.error[c];
             }
             heap.push(l);
             heap.push(r);

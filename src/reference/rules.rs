@@ -207,7 +207,14 @@ impl Cheb {
             let sum: f64 = big.iter().sum();
             total[ch] = h * sum;
             let tail = ak[CHEB_N - 1].abs() + ak[CHEB_N - 2].abs();
-            truncation[ch] = (b - a).abs() * 2.0 * tail;
+            // Coefficients at rounding level are noise, not truncation
+            // (they would otherwise be multiplied by a huge length).
+            let noise = 8.0 * f64::EPSILON * fmax[ch];
+            truncation[ch] = if tail <= noise {
+                0.0
+            } else {
+                (b - a).abs() * 2.0 * tail
+            };
             rounding[ch] = (b - a).abs() * 8.0 * f64::EPSILON * fmax[ch];
             error[ch] = truncation[ch] + rounding[ch];
         }
