@@ -11,6 +11,7 @@ pub mod experiment;
 pub mod fsutil;
 pub mod input;
 pub mod merge;
+pub mod reference;
 pub mod replay;
 pub mod report;
 pub mod sampling;
