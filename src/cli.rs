@@ -49,7 +49,9 @@ pub enum Command {
     )]
     Show(ShowArgs),
     /// Merge the shards of a run (`run --shard I/N`) into one results directory.
-    #[command(after_help = "Examples:\n  mediabench merge results/s1 results/s2 results/s3 --out results/nightly\n\nEvery shard must come from the same experiment, seed, trials and binary; the merged\nsummary.csv, coverage.csv and trial-errors.csv equal those of one unsharded run byte for byte.")]
+    #[command(
+        after_help = "Examples:\n  mediabench merge results/s1 results/s2 results/s3 --out results/nightly\n\nEvery shard must come from the same experiment, seed, trials and binary; the merged\nsummary.csv, coverage.csv and trial-errors.csv equal those of one unsharded run byte for byte."
+    )]
     Merge {
         /// The shard directories, in any order.
         #[arg(required = true)]

@@ -198,3 +198,38 @@ pub fn run(
         rejected,
     })
 }
+
+/// Truths from [`crate::reference`], through its cache.
+pub struct ReferenceTruths {
+    cache: crate::reference::cache::Cache,
+    settings: crate::reference::Settings,
+}
+
+impl ReferenceTruths {
+    /// Truths at the target accuracy, cached in `dir`.
+    pub fn new(dir: PathBuf) -> Self {
+        ReferenceTruths {
+            cache: crate::reference::cache::Cache::new(dir),
+            settings: crate::reference::Settings::default(),
+        }
+    }
+}
+
+impl TruthProvider for ReferenceTruths {
+    fn truth(
+        &self,
+        scene: &crate::scene::Scene,
+        switches: &crate::sampling::Switches,
+    ) -> Result<Truth, String> {
+        let physics = crate::reference::Physics::from_switches(switches);
+        let rep = crate::reference::describe(scene, &physics, &self.settings, Some(&self.cache))
+            .map_err(|e| e.to_string())?;
+        let r = rep.reference;
+        Ok(Truth {
+            rgb: r.value,
+            error: r.error,
+            transmittance: r.transmittance,
+            how: r.how.to_string(),
+        })
+    }
+}

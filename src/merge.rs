@@ -46,10 +46,14 @@ struct ShardDir {
 fn read_shard(dir: &Path) -> Result<ShardDir, MergeError> {
     let p = dir.join(layout::MANIFEST);
     let text = std::fs::read_to_string(&p).map_err(io(&p))?;
-    let manifest: Manifest = serde_json::from_str(&text)
-        .map_err(|e| MergeError::Input(format!("{}: not a mediabench manifest: {e}", p.display())))?;
+    let manifest: Manifest = serde_json::from_str(&text).map_err(|e| {
+        MergeError::Input(format!("{}: not a mediabench manifest: {e}", p.display()))
+    })?;
     let shard = manifest.shard.clone().ok_or_else(|| {
-        MergeError::Input(format!("{}: not a shard (run with --shard I/N)", dir.display()))
+        MergeError::Input(format!(
+            "{}: not a shard (run with --shard I/N)",
+            dir.display()
+        ))
     })?;
     let (i, n) = shard
         .split_once('/')
@@ -92,7 +96,9 @@ fn read_blocks(path: &Path) -> Result<Option<Blocks>, MergeError> {
 
 /// The first CSV field of a line (cell ids may be quoted).
 fn first_field(line: &str) -> String {
-    let mut rdr = csv::ReaderBuilder::new().has_headers(false).from_reader(line.as_bytes());
+    let mut rdr = csv::ReaderBuilder::new()
+        .has_headers(false)
+        .from_reader(line.as_bytes());
     rdr.records()
         .next()
         .and_then(|r| r.ok())
@@ -105,13 +111,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
     if dirs.is_empty() {
         return Err(MergeError::Input("no shard directories given".into()));
     }
-    let mut shards = dirs.iter().map(|d| read_shard(d)).collect::<Result<Vec<_>, _>>()?;
+    let mut shards = dirs
+        .iter()
+        .map(|d| read_shard(d))
+        .collect::<Result<Vec<_>, _>>()?;
     shards.sort_by_key(|s| s.index);
     let n = shards[0].count;
     let first = &shards[0].manifest;
     for s in &shards {
         let m = &s.manifest;
-        if s.count != n || m.experiment_hash != first.experiment_hash || m.mediabench_version != first.mediabench_version || m.master_seed != first.master_seed || m.trials_per_cell != first.trials_per_cell {
+        if s.count != n
+            || m.experiment_hash != first.experiment_hash
+            || m.mediabench_version != first.mediabench_version
+            || m.master_seed != first.master_seed
+            || m.trials_per_cell != first.trials_per_cell
+        {
             return Err(MergeError::Input(format!(
                 "{} does not belong with {}: shards must come from one experiment, seed, trials and mediabench version",
                 s.dir.display(),
@@ -121,16 +135,28 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
     }
     let indices: Vec<usize> = shards.iter().map(|s| s.index).collect();
     if indices != (1..=n).collect::<Vec<_>>() {
-        return Err(MergeError::Input(format!("shards of {n} needed, got {indices:?}")));
+        return Err(MergeError::Input(format!(
+            "shards of {n} needed, got {indices:?}"
+        )));
     }
     let total = first.cells_total;
     let staging = layout::RunLayout::new(out);
     staging.prepare().map_err(io(&staging.staging))?;
     let result = (|| -> Result<(), MergeError> {
-        for file in [layout::SUMMARY, layout::TIMING, layout::TRIAL_ERRORS, layout::COVERAGE, layout::TRIALS] {
+        for file in [
+            layout::SUMMARY,
+            layout::TIMING,
+            layout::TRIAL_ERRORS,
+            layout::COVERAGE,
+            layout::TRIALS,
+        ] {
             interleave(&shards, file, total, &staging.staged(file))?;
         }
-        union_sorted(&shards, layout::REFERENCES, &staging.staged(layout::REFERENCES))
+        union_sorted(
+            &shards,
+            layout::REFERENCES,
+            &staging.staged(layout::REFERENCES),
+        )
     })();
     if let Err(e) = result {
         staging.abandon();
@@ -139,13 +165,30 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
     let mut m = first.clone();
     m.shard = None;
     m.cells = shards.iter().map(|s| s.manifest.cells).sum();
-    m.start_unix = shards.iter().map(|s| s.manifest.start_unix).fold(f64::INFINITY, f64::min);
-    m.end_unix = shards.iter().map(|s| s.manifest.end_unix).fold(0.0, f64::max);
-    m.wall_seconds = shards.iter().map(|s| s.manifest.wall_seconds).fold(0.0, f64::max);
-    m.peak_rss_bytes = shards.iter().filter_map(|s| s.manifest.peak_rss_bytes).max();
-    m.host = shards.iter().map(|s| s.manifest.host.clone()).collect::<Vec<_>>().join(",");
+    m.start_unix = shards
+        .iter()
+        .map(|s| s.manifest.start_unix)
+        .fold(f64::INFINITY, f64::min);
+    m.end_unix = shards
+        .iter()
+        .map(|s| s.manifest.end_unix)
+        .fold(0.0, f64::max);
+    m.wall_seconds = shards
+        .iter()
+        .map(|s| s.manifest.wall_seconds)
+        .fold(0.0, f64::max);
+    m.peak_rss_bytes = shards
+        .iter()
+        .filter_map(|s| s.manifest.peak_rss_bytes)
+        .max();
+    m.host = shards
+        .iter()
+        .map(|s| s.manifest.host.clone())
+        .collect::<Vec<_>>()
+        .join(",");
     let p = staging.staged(layout::MANIFEST);
-    crate::fsutil::write_atomic(&p, &serde_json::to_vec_pretty(&m).expect("serialises")).map_err(io(&p))?;
+    crate::fsutil::write_atomic(&p, &serde_json::to_vec_pretty(&m).expect("serialises"))
+        .map_err(io(&p))?;
     staging.commit().map_err(io(out))?;
     Ok(m)
 }
@@ -162,12 +205,16 @@ fn interleave(shards: &[ShardDir], file: &str, total: usize, out: &Path) -> Resu
         return Ok(());
     }
     if parts.iter().any(Option::is_none) {
-        return Err(MergeError::Input(format!("{file} is missing from some shards")));
+        return Err(MergeError::Input(format!(
+            "{file} is missing from some shards"
+        )));
     }
     let parts: Vec<Blocks> = parts.into_iter().map(Option::unwrap).collect();
     let header = &parts[0].header;
     if parts.iter().any(|p| &p.header != header) {
-        return Err(MergeError::Input(format!("{file} has different columns in different shards")));
+        return Err(MergeError::Input(format!(
+            "{file} has different columns in different shards"
+        )));
     }
     let n = shards.len();
     // Cells absent from a file (timing.csv skips rejected cells) are found
@@ -217,7 +264,10 @@ fn cell_ids(shards: &[ShardDir]) -> Result<Vec<String>, MergeError> {
     for index in 0..total {
         let (s, k) = (index % n, index / n);
         let id = per[s].get(k).cloned().ok_or_else(|| {
-            MergeError::Input(format!("{}: summary.csv has too few cells", shards[s].dir.display()))
+            MergeError::Input(format!(
+                "{}: summary.csv has too few cells",
+                shards[s].dir.display()
+            ))
         })?;
         ids.push(id);
     }
@@ -235,7 +285,9 @@ fn union_sorted(shards: &[ShardDir], file: &str, out: &Path) -> Result<(), Merge
         let mut lines = text.lines();
         let h = lines.next().unwrap_or_default().to_string();
         if header.get_or_insert(h.clone()) != &h {
-            return Err(MergeError::Input(format!("{file} has different columns in different shards")));
+            return Err(MergeError::Input(format!(
+                "{file} has different columns in different shards"
+            )));
         }
         for l in lines {
             rows.insert(l.to_string(), ());

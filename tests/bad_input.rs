@@ -26,7 +26,10 @@ fn show_scene(name: &str, text: &str) -> (i32, String) {
     std::fs::write(d.join("s.toml"), text).unwrap();
     let o = mediabench(&["show", "s.toml"], &d);
     let _ = std::fs::remove_dir_all(&d);
-    (o.status.code().unwrap_or(-1), String::from_utf8_lossy(&o.stderr).into_owned())
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+    )
 }
 
 const GOOD: &str = r#"[ray]
@@ -49,33 +52,57 @@ fn a_good_scene_file_is_accepted() {
 
 #[test]
 fn malformed_toml() {
-    let (code, err) = show_scene("malformed", &GOOD.replace("shape = \"box\"", "shape = \"box"));
+    let (code, err) = show_scene(
+        "malformed",
+        &GOOD.replace("shape = \"box\"", "shape = \"box"),
+    );
     assert_eq!(code, 2);
     assert!(err.contains("s.toml:5:"), "{err}");
 }
 
 #[test]
 fn wrong_type() {
-    let (code, err) = show_scene("type", &GOOD.replace("absorption = 0.5", "absorption = \"thick\""));
+    let (code, err) = show_scene(
+        "type",
+        &GOOD.replace("absorption = 0.5", "absorption = \"thick\""),
+    );
     assert_eq!(code, 2);
-    assert!(err.contains("s.toml:9:") && err.contains("absorption") && err.contains("a colour"), "{err}");
+    assert!(
+        err.contains("s.toml:9:") && err.contains("absorption") && err.contains("a colour"),
+        "{err}"
+    );
 }
 
 #[test]
 fn unknown_key() {
     let (code, err) = show_scene("unknown", &GOOD.replace("emission = 0.8", "emision = 0.8"));
     assert_eq!(code, 2);
-    assert!(err.contains("s.toml:10:") && err.contains("emision"), "{err}");
-    assert!(err.contains("allowed:") && err.contains("emission"), "{err}");
+    assert!(
+        err.contains("s.toml:10:") && err.contains("emision"),
+        "{err}"
+    );
+    assert!(
+        err.contains("allowed:") && err.contains("emission"),
+        "{err}"
+    );
 }
 
 #[test]
 fn out_of_range_value() {
     let (code, err) = show_scene("range", &format!("{GOOD}[media.sampling]\nintervals = 0\n"));
     assert_eq!(code, 2);
-    assert!(err.contains("s.toml:12:") && err.contains("media[0].sampling.intervals"), "{err}");
-    assert!(err.contains("At least one interval is needed in media."), "{err}");
-    let (code, err) = show_scene("range2", &GOOD.replace("max = [2, 2, 1]", "max = [2, 2, -1]"));
+    assert!(
+        err.contains("s.toml:12:") && err.contains("media[0].sampling.intervals"),
+        "{err}"
+    );
+    assert!(
+        err.contains("At least one interval is needed in media."),
+        "{err}"
+    );
+    let (code, err) = show_scene(
+        "range2",
+        &GOOD.replace("max = [2, 2, 1]", "max = [2, 2, -1]"),
+    );
     assert_eq!(code, 2);
     assert!(err.contains("container.max"), "{err}");
 }
@@ -84,14 +111,23 @@ fn out_of_range_value() {
 fn unknown_value_lists_the_allowed_ones() {
     let (code, err) = show_scene("shape", &GOOD.replace("\"box\"", "\"cube\""));
     assert_eq!(code, 2);
-    assert!(err.contains("container.shape") && err.contains("box, sphere, atmosphere"), "{err}");
+    assert!(
+        err.contains("container.shape") && err.contains("box, sphere, atmosphere"),
+        "{err}"
+    );
 }
 
 #[test]
 fn a_ray_that_misses_the_container() {
-    let (code, err) = show_scene("miss", &GOOD.replace("direction = [0, 0, 1]", "direction = [0, 0, -1]"));
+    let (code, err) = show_scene(
+        "miss",
+        &GOOD.replace("direction = [0, 0, 1]", "direction = [0, 0, -1]"),
+    );
     assert_eq!(code, 2);
-    assert!(err.contains("container") && err.contains("no media segment"), "{err}");
+    assert!(
+        err.contains("container") && err.contains("no media segment"),
+        "{err}"
+    );
 }
 
 #[test]
@@ -100,17 +136,29 @@ fn unknown_scene_name() {
     let o = mediabench(&["show", "absemitt"], &d);
     let err = String::from_utf8_lossy(&o.stderr);
     assert_eq!(o.status.code(), Some(2));
-    assert!(err.contains("absemitt") && err.contains("allowed:") && err.contains("absemit"), "{err}");
+    assert!(
+        err.contains("absemitt") && err.contains("allowed:") && err.contains("absemit"),
+        "{err}"
+    );
 }
 
 #[test]
 fn bad_keywords_and_switches_on_the_command_line() {
     let d = scratch("cli");
     for (args, needle) in [
-        (vec!["show", "absemit", "--set", "samples=0"], "At least one sample per interval"),
-        (vec!["show", "absemit", "--set", "method=4"], "Sample method choices are 1, 2, or 3."),
+        (
+            vec!["show", "absemit", "--set", "samples=0"],
+            "At least one sample per interval",
+        ),
+        (
+            vec!["show", "absemit", "--set", "method=4"],
+            "Sample method choices are 1, 2, or 3.",
+        ),
         (vec!["show", "absemit", "--set", "sample=4"], "allowed:"),
-        (vec!["show", "absemit", "--switch", "chi2=cephes"], "pov | exact"),
+        (
+            vec!["show", "absemit", "--switch", "chi2=cephes"],
+            "pov | exact",
+        ),
         (vec!["show", "absemit", "--profile", "pov-3.9"], "pov-3.8"),
         (vec!["replay", "absemit", "--pixels", "64"], "WxH"),
         (vec!["defaults", "--pov-version", "three"], "none"),

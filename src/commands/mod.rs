@@ -26,7 +26,12 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
                 mediabench::merge::MergeError::Input(msg) => anyhow::Error::new(BadInput(msg)),
                 other => anyhow::Error::new(other),
             })?;
-            println!("merged {} shards: {} cells -> {}", dirs.len(), m.cells, out.display());
+            println!(
+                "merged {} shards: {} cells -> {}",
+                dirs.len(),
+                m.cells,
+                out.display()
+            );
             Ok(0)
         }
     }

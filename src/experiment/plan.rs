@@ -46,7 +46,8 @@ impl CellPlan {
 /// Which optional column groups the outputs carry.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
 pub struct Columns {
-    /// Some scene has lights that scatter: light and shadow work columns.
+    /// Some scene has media-interacting lights: light and shadow work
+    /// columns.
     pub lights: bool,
     /// Some configuration has a stop rule (method 1 or 2, max > min):
     /// stop-rule and coverage columns.
@@ -119,7 +120,7 @@ impl RunPlan {
         let mut index = 0;
         for (si, scene) in experiment.scenes.iter().enumerate() {
             let needs = scene.needs();
-            columns.lights |= needs.scattering && needs.media_lights > 0;
+            columns.lights |= needs.media_lights > 0;
             for (ci, cfg) in experiment.configs.iter().enumerate() {
                 let status = match Plan::new(scene, &cfg.method) {
                     Ok(p) => {

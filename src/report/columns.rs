@@ -11,7 +11,7 @@ pub enum Group {
     Always,
     /// When the experiment has sweeps.
     Sweeps,
-    /// When some scene has lights that scatter.
+    /// When some scene has media-interacting lights.
     Lights,
     /// When some configuration has a stop rule.
     StopRule,
@@ -32,7 +32,7 @@ impl Group {
         match self {
             Group::Always => "",
             Group::Sweeps => " (only with sweeps)",
-            Group::Lights => " (only when some scene's lights scatter)",
+            Group::Lights => " (only when some scene has media-interacting lights)",
             Group::StopRule => " (only when some configuration has a stop rule)",
         }
     }
@@ -183,7 +183,7 @@ pub const SUMMARY: &[Column] = &[
         "light_evals_per_ray",
         Lights,
         "evaluations/ray",
-        "light evaluations at lit samples; empty for scenes whose lights do not scatter",
+        "light evaluations at lit samples; 0 where nothing scatters, empty for scenes without lights",
     ),
     col(
         "shadow_evals_per_ray",

@@ -144,7 +144,7 @@ pub fn summary_row(
             row.insert("samples_max", s.samples_max.to_string());
             row.insert("intervals_per_ray", num(s.intervals_per_ray));
             row.insert("density_evals_per_ray", num(s.density_evals_per_ray));
-            if p.work().light_loop {
+            if plan.experiment.scenes[cell.scene].needs().media_lights > 0 {
                 row.insert("light_evals_per_ray", num(s.light_evals_per_ray));
                 row.insert("shadow_evals_per_ray", num(s.shadow_evals_per_ray));
                 row.insert("shadow_samples_per_ray", num(s.shadow_samples_per_ray));

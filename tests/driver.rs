@@ -1,0 +1,239 @@
+//! The main job end to end: determinism across threads and runs, finite
+//! metrics over the full nightly, and columns that do not apply left empty.
+mod common;
+
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mediabench-driver-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn mediabench(args: &[&str], dir: &Path) -> Output {
+    let o = Command::new(env!("CARGO_BIN_EXE_mediabench"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap();
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn read(p: &Path) -> Vec<u8> {
+    std::fs::read(p).unwrap_or_else(|e| panic!("{}: {e}", p.display()))
+}
+
+#[test]
+fn data_files_are_byte_identical_for_one_and_two_threads_and_across_runs() {
+    let d = scratch("threads");
+    let exp = common::fixture("../../experiments/nightly-quick.toml");
+    let exp = exp.to_str().unwrap();
+    mediabench(&["run", exp, "--threads", "1", "--out", "t1"], &d);
+    mediabench(&["run", exp, "--threads", "2", "--out", "t2"], &d);
+    mediabench(&["run", exp, "--threads", "2", "--out", "t2b"], &d);
+    for file in ["summary.csv", "trial-errors.csv", "references.csv"] {
+        let a = read(&d.join("t1").join(file));
+        assert!(!a.is_empty());
+        assert_eq!(a, read(&d.join("t2").join(file)), "{file}: 1 vs 2 threads");
+        assert_eq!(a, read(&d.join("t2b").join(file)), "{file}: two runs");
+    }
+    // timing.csv holds the times and differs; summary.csv holds none.
+    let header = String::from_utf8(read(&d.join("t1/summary.csv"))).unwrap();
+    let cols: Vec<&str> = header.lines().next().unwrap().split(',').collect();
+    assert!(cols
+        .iter()
+        .all(|c| !c.starts_with("ns_") && *c != "efficiency" && !c.starts_with("batch")));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn the_full_nightly_gives_finite_metrics_or_counts_the_non_finite() {
+    let d = scratch("nightly");
+    let exp = common::fixture("../../experiments/nightly.toml");
+    mediabench(
+        &["run", exp.to_str().unwrap(), "--trials", "16", "--out", "n"],
+        &d,
+    );
+    let mut rdr = csv::Reader::from_path(d.join("n/summary.csv")).unwrap();
+    let headers = rdr.headers().unwrap().clone();
+    let col = |name: &str| headers.iter().position(|h| h == name).unwrap();
+    let (status, nonfinite, rel_rmse, mean_r) = (
+        col("status"),
+        col("nonfinite"),
+        col("rel_rmse"),
+        col("mean_r"),
+    );
+    let mut rows = 0;
+    for rec in rdr.records() {
+        let rec = rec.unwrap();
+        rows += 1;
+        if &rec[status] != "ok" {
+            assert_eq!(&rec[status], "rejected", "{rec:?}");
+            continue;
+        }
+        let bad: u64 = rec[nonfinite].parse().unwrap();
+        if bad == 0 {
+            let m: f64 = rec[mean_r].parse().unwrap();
+            assert!(m.is_finite(), "{rec:?}");
+            if !rec[rel_rmse].is_empty() {
+                assert!(rec[rel_rmse].parse::<f64>().unwrap().is_finite(), "{rec:?}");
+            }
+        }
+    }
+    let scenes = mediabench::scene::catalogue::all().unwrap().len();
+    assert_eq!(rows, scenes * 26);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn a_scene_without_scattering_records_zero_light_evaluations() {
+    let d = scratch("nolight");
+    std::fs::write(
+        d.join("lamp.toml"),
+        r#"
+        name = "lamp"
+        [ray]
+        origin = [0, 0, -5]
+        direction = [0, 0, 1]
+        [container]
+        shape = "box"
+        min = [-2, -2, 0]
+        max = [2, 2, 1]
+        [[media]]
+        absorption = 0.5
+        emission = 0.8
+        [[lights]]
+        type = "point"
+        location = [3, 0, 0.5]
+        "#,
+    )
+    .unwrap();
+    std::fs::write(
+        d.join("exp.toml"),
+        r#"
+        name = "nolight"
+        trials = 8
+        [scenes]
+        names = ["emit"]
+        files = ["lamp.toml"]
+        [[configs]]
+        label = "m1"
+        profile = "pov-3.8"
+        [configs.set]
+        method = 1
+        "#,
+    )
+    .unwrap();
+    mediabench(&["run", "exp.toml", "--out", "out"], &d);
+    let mut rdr = csv::Reader::from_path(d.join("out/summary.csv")).unwrap();
+    let h = rdr.headers().unwrap().clone();
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let recs: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
+    let lamp = recs.iter().find(|r| &r[col("scene")] == "lamp").unwrap();
+    let emit = recs.iter().find(|r| &r[col("scene")] == "emit").unwrap();
+    assert_eq!(&lamp[col("light_evals_per_ray")], "0");
+    assert_eq!(&lamp[col("shadow_evals_per_ray")], "0");
+    // A scene without lights: the column does not apply, so it is empty.
+    assert_eq!(&emit[col("light_evals_per_ray")], "");
+    // No stop rule in this experiment: no stop-rule columns at all.
+    assert!(h.iter().all(|c| c != "stop_capped_share"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn rejected_cells_are_rows_and_the_run_goes_on() {
+    let d = scratch("rejected");
+    std::fs::write(
+        d.join("exp.toml"),
+        r#"
+        name = "rej"
+        trials = 4
+        [scenes]
+        names = ["spot8", "absemit"]
+        [[configs]]
+        label = "doc-i5"
+        profile = "doc-3.6"
+        [configs.set]
+        intervals = 5
+        [[configs]]
+        label = "c0"
+        profile = "pov-3.6.1"
+        [configs.set]
+        confidence = 0
+        "#,
+    )
+    .unwrap();
+    mediabench(&["run", "exp.toml", "--out", "out"], &d);
+    let mut rdr = csv::Reader::from_path(d.join("out/summary.csv")).unwrap();
+    let rows: Vec<(String, String, String)> = rdr
+        .records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[0].to_string(), r[6].to_string(), r[7].to_string())
+        })
+        .collect();
+    let get = |cell: &str| rows.iter().find(|r| r.0 == cell).unwrap().clone();
+    let (_, status, msg) = get("spot8/doc-i5");
+    assert_eq!(status, "rejected");
+    assert!(msg.starts_with("Too few sampling intervals."), "{msg}");
+    let (_, status, msg) = get("absemit/c0");
+    assert_eq!(
+        (status.as_str(), msg.as_str()),
+        ("rejected", "confidence: Illegal confidence value in media.")
+    );
+    assert_eq!(get("absemit/doc-i5").1, "ok");
+    assert_eq!(rows.len(), 4);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn merged_shards_equal_the_unsharded_run_byte_for_byte() {
+    let d = scratch("shards");
+    let exp = common::fixture("../../experiments/nightly-quick.toml");
+    let exp = exp.to_str().unwrap();
+    mediabench(&["run", exp, "--out", "whole"], &d);
+    for i in 1..=3 {
+        mediabench(
+            &[
+                "run",
+                exp,
+                "--shard",
+                &format!("{i}/3"),
+                "--threads",
+                "1",
+                "--out",
+                &format!("s{i}"),
+            ],
+            &d,
+        );
+    }
+    // Shard order on the command line does not matter.
+    mediabench(&["merge", "s3", "s1", "s2", "--out", "merged"], &d);
+    for file in ["summary.csv", "trial-errors.csv", "references.csv"] {
+        assert_eq!(
+            read(&d.join("whole").join(file)),
+            read(&d.join("merged").join(file)),
+            "{file}"
+        );
+    }
+    // timing.csv has one row per cell in the same order (times differ).
+    let cells = |p: &Path| -> Vec<String> {
+        csv::Reader::from_path(p)
+            .unwrap()
+            .records()
+            .map(|r| r.unwrap()[0].to_string())
+            .collect()
+    };
+    assert_eq!(
+        cells(&d.join("whole/timing.csv")),
+        cells(&d.join("merged/timing.csv"))
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
