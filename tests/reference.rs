@@ -1001,3 +1001,53 @@ fn the_cache_returns_bit_identical_values_and_never_a_stale_one() {
     println!("{table}");
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+#[test]
+fn a_lit_gradient_on_a_sky_ray_is_bounded_past_the_break_limit() {
+    // Isotropic scattering σ_s and absorption σ_a scaled by one gradient
+    // density on a 2e10 sky ray, a white point light without fade and
+    // without media attenuation: S = σ_s·1, so L = σ_s/(σ_s+σ_a)·(1 − T(D))
+    // for any density profile. The light window spans the whole ray, so no
+    // periodic far field applies: the quadrature integrates to the break
+    // limit and bounds the rest.
+    for &(sa, atten) in &[(0.0, false), (1e-3, false), (1e-3, true)] {
+        let mut m = Medium::empty();
+        m.scattering = Rgb::new(0.01, 0.02, 0.03);
+        m.absorption = grey(sa);
+        m.densities.push(Density::new(Pattern::Gradient {
+            vector: Vec3::new(0.0, 0.0, 1.0),
+        }));
+        let mut l = Light::point(Vec3::new(2.0, 1.0, 3.0));
+        l.media_attenuation = atten;
+        let s = scene(
+            z_ray(),
+            Container::Atmosphere { depth: None },
+            vec![m],
+            vec![l],
+        );
+        let start = std::time::Instant::now();
+        let r = truth(&s, &Physics::default(), &Settings::default()).unwrap();
+        println!(
+            "lit sky gradient σ_a={sa:e} attenuated={atten}: {:?} ±{:?} in {:?}",
+            r.value,
+            r.error,
+            start.elapsed()
+        );
+        assert!(r.converged, "{r:?}");
+        assert!(r.note.contains("bounded"), "{}", r.note);
+        if !atten {
+            for (c, ss) in [0.01, 0.02, 0.03].into_iter().enumerate() {
+                let exact = ss / (ss + sa);
+                assert!(
+                    (r.value[c] - exact).abs() <= 1e-10 * exact,
+                    "{c}: {} vs {exact}",
+                    r.value[c]
+                );
+                assert!((r.value[c] - exact).abs() <= r.error[c] + 8.0 * EPS * exact);
+            }
+        } else {
+            // Attenuated shadows make it darker.
+            assert!(r.value[0] < 0.01 / (0.01 + sa));
+        }
+    }
+}

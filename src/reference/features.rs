@@ -279,6 +279,86 @@ impl<'a> LineDensity<'a> {
             )
     }
 
+    /// Stretches of the line where the density is constant (`None`) or
+    /// periodic with a period (`Some(P)`), as (lo, hi, period); possibly
+    /// unbounded. A stretch not listed is irregular.
+    pub fn regions(&self) -> Vec<(f64, f64, Option<f64>)> {
+        let (q0, q1) = (self.q0, self.q1);
+        let (ninf, inf) = (f64::NEG_INFINITY, f64::INFINITY);
+        if q1.dot(q1) == 0.0 {
+            return vec![(ninf, inf, None)];
+        }
+        let extreme_breaks = |s: &Self| {
+            let mut v = Vec::new();
+            s.breaks(ninf, inf, Some(&mut v));
+            let lo = v.iter().cloned().fold(inf, f64::min);
+            let hi = v.iter().cloned().fold(ninf, f64::max);
+            if v.is_empty() {
+                vec![(ninf, inf, None)]
+            } else {
+                vec![(ninf, lo, None), (hi, inf, None)]
+            }
+        };
+        match &self.density.pattern {
+            Pattern::Constant => vec![(ninf, inf, None)],
+            Pattern::Gradient { vector } => {
+                let (r0, r1) = (q0.dot(*vector), q1.dot(*vector));
+                if r1 == 0.0 {
+                    return vec![(ninf, inf, None)];
+                }
+                let t1 = (1.0 - r0) / r1;
+                let t0 = -r0 / r1;
+                let (pw, pn) = (1.0 / r1.abs(), RAMP_MOD / r1.abs());
+                if r1 > 0.0 {
+                    vec![(t1, inf, Some(pw)), (ninf, t0, Some(pn))]
+                } else {
+                    vec![(ninf, t1, Some(pw)), (t0, inf, Some(pn))]
+                }
+            }
+            Pattern::Bands { axis, frequency } => {
+                let b1 = q1.dot(*axis);
+                if b1 == 0.0 || *frequency == 0.0 {
+                    vec![(ninf, inf, None)]
+                } else {
+                    vec![(ninf, inf, Some(1.0 / (frequency * b1).abs()))]
+                }
+            }
+            Pattern::Checker { .. } => {
+                let moving: Vec<usize> = (0..3).filter(|&i| q1.axis(i) != 0.0).collect();
+                if moving.len() == 1 {
+                    vec![(ninf, inf, Some(2.0 / q1.axis(moving[0]).abs()))]
+                } else {
+                    vec![]
+                }
+            }
+            Pattern::Spherical | Pattern::Step { .. } | Pattern::Shell { .. } => {
+                extreme_breaks(self)
+            }
+            Pattern::Linear {
+                axis,
+                slope,
+                offset,
+            } => {
+                let (s0, s1) = (offset + slope * q0.dot(*axis), slope * q1.dot(*axis));
+                if s1 == 0.0 {
+                    vec![(ninf, inf, None)]
+                } else if s1 > 0.0 {
+                    vec![(ninf, -s0 / s1, None)]
+                } else {
+                    vec![(-s0 / s1, inf, None)]
+                }
+            }
+            Pattern::Exponential { axis, .. } => {
+                if q1.dot(*axis) == 0.0 {
+                    vec![(ninf, inf, None)]
+                } else {
+                    vec![]
+                }
+            }
+            Pattern::Gaussian { .. } | Pattern::Noise { .. } => vec![],
+        }
+    }
+
     /// How the density behaves for large t.
     pub fn far(&self) -> Far {
         let (q0, q1) = (self.q0, self.q1);
@@ -456,6 +536,45 @@ pub fn cylinder_crossings(o: Vec3, d: Vec3, apex: Vec3, axis: Vec3, r: f64, out:
         v.dot(v) - k2 * k2 - r * r,
         out,
     );
+}
+
+/// The stretch of [a, b] where every density is constant or periodic with
+/// one common period, of at least `min_periods` periods: (lo, hi, P).
+pub fn periodic_window(
+    dens: &[LineDensity<'_>],
+    a: f64,
+    b: f64,
+    min_periods: f64,
+) -> Option<(f64, f64, f64)> {
+    let mut cands: Vec<(f64, f64, Option<f64>)> = vec![(a, b, None)];
+    for l in dens {
+        let regs = l.regions();
+        let mut next = Vec::new();
+        for &(lo, hi, p) in &cands {
+            for &(rl, rh, q) in &regs {
+                let (nl, nh) = (lo.max(rl), hi.min(rh));
+                if !(nh > nl) {
+                    continue;
+                }
+                let period = match (p, q) {
+                    (None, x) | (x, None) => x,
+                    (Some(p), Some(q)) if (p - q).abs() <= 1e-12 * p => Some(p),
+                    _ => continue,
+                };
+                next.push((nl, nh, period));
+            }
+        }
+        next.truncate(16);
+        cands = next;
+        if cands.is_empty() {
+            return None;
+        }
+    }
+    cands
+        .into_iter()
+        .filter_map(|(lo, hi, p)| p.map(|p| (lo, hi, p)))
+        .filter(|&(lo, hi, p)| (hi - lo) / p >= min_periods)
+        .max_by(|x, y| ((x.1 - x.0) / x.2).total_cmp(&((y.1 - y.0) / y.2)))
 }
 
 #[cfg(test)]

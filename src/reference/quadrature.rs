@@ -57,7 +57,17 @@ pub struct Quadrature<'m> {
     pub model: &'m Model,
     pub settings: Settings,
     evals: Cell<u64>,
+    /// GK applications left to the current line integral (a guard against
+    /// refinement that rounding noise would never satisfy).
+    budget: Cell<u32>,
+    /// How fast pattern coordinates grow with distance from the origin:
+    /// Σ|inverse matrix entries|, largest over the densities. A density at
+    /// world point p carries a rounding noise of about ε·(1 + |p|·this).
+    coord_scale: f64,
 }
+
+/// GK applications allowed for one line integral.
+const LINE_BUDGET: u32 = 4096;
 
 /// The optical-depth pass over one range: Chebyshev leaves.
 struct Leaves {
@@ -173,11 +183,25 @@ pub fn tidy_breaks(mut v: Vec<f64>, lo: f64, hi: f64) -> Vec<f64> {
 impl<'m> Quadrature<'m> {
     /// A quadrature of `model`.
     pub fn new(model: &'m Model, settings: Settings) -> Self {
+        let coord_scale = model
+            .media
+            .iter()
+            .flat_map(|m| m.densities.iter())
+            .filter(|d| !d.is_plain())
+            .map(|d| d.inverse.a.iter().flatten().map(|v| v.abs()).sum::<f64>())
+            .fold(0.0, f64::max);
         Quadrature {
             model,
             settings,
             evals: Cell::new(0),
+            budget: Cell::new(LINE_BUDGET),
+            coord_scale,
         }
+    }
+
+    /// The rounding-noise multiplier of densities evaluated between p and q.
+    fn noise(&self, p: Vec3, q: Vec3) -> f64 {
+        1.0 + self.coord_scale * p.length().max(q.length())
     }
 
     /// Point evaluations of the medium so far.
@@ -350,6 +374,11 @@ impl<'m> Quadrature<'m> {
     /// τ = ∫_a^b σ_t(o + t·d) dt per channel, with its error estimate.
     /// `tol` is an absolute tolerance on τ.
     pub fn optical_depth(&self, o: Vec3, d: Vec3, a: f64, b: f64, tol: f64) -> (V3, V3) {
+        self.budget.set(LINE_BUDGET);
+        self.optical_depth_at(o, d, a, b, tol, 0)
+    }
+
+    fn optical_depth_at(&self, o: Vec3, d: Vec3, a: f64, b: f64, tol: f64, depth: u32) -> (V3, V3) {
         let m = self.model;
         if !(b > a) {
             return ([0.0; 3], [0.0; 3]);
@@ -377,38 +406,16 @@ impl<'m> Quadrature<'m> {
             }
             tidy_breaks(v, lo, hi)
         };
-        // Constant or periodic with one period P past x₀: sum the periods
-        // when there are at least a few of them (the density repeats along
-        // any line, so one period's τ serves for all).
-        let mut x0 = a;
-        let mut period: Option<f64> = None;
-        let mut ok = true;
-        for l in &dens {
-            match l.far() {
-                super::features::Far::Constant { from } => x0 = x0.max(from),
-                super::features::Far::Periodic { from, period: p } => {
-                    x0 = x0.max(from);
-                    match period {
-                        None => period = Some(p),
-                        Some(q) if (p - q).abs() <= 1e-12 * q => {}
-                        _ => ok = false,
-                    }
-                }
-                super::features::Far::Irregular => ok = false,
-            }
-        }
-        if let (true, Some(p)) = (ok, period) {
-            let n = ((b - x0) / p).floor();
-            let near_count: f64 = dens.iter().map(|l| l.breaks(a, x0.min(b), None)).sum();
-            if n >= 4.0 && near_count <= limit {
-                let (tn, en) = self.tau_pieces(o, d, &collect(a, x0), tol, pc);
-                let rem = (b - x0 - n * p).max(0.0);
-                let (tp, ep) = self.tau_pieces(o, d, &collect(x0, x0 + p), tol / n, pc);
-                let (tr, er) = if rem > 0.0 {
-                    self.tau_pieces(o, d, &collect(x0, x0 + rem), tol, pc)
-                } else {
-                    ([0.0; 3], [0.0; 3])
-                };
+        // A stretch where every density is constant or periodic with one
+        // period P: sum its periods when there are at least a few (the
+        // density repeats along the line, so one period's τ serves for
+        // all), and treat the stretches before and after the same way.
+        if depth < 4 {
+            if let Some((lo, hi, p)) = super::features::periodic_window(&dens, a, b, 4.0) {
+                let n = ((hi - lo) / p).floor();
+                let (tn, en) = self.optical_depth_at(o, d, a, lo, tol, depth + 1);
+                let (tp, ep) = self.tau_pieces(o, d, &collect(lo, lo + p), tol / n, pc);
+                let (tr, er) = self.optical_depth_at(o, d, lo + n * p, b, tol, depth + 1);
                 let mut t = [0.0; 3];
                 let mut e = [0.0; 3];
                 for c in 0..3 {
@@ -492,12 +499,17 @@ impl<'m> Quadrature<'m> {
         }
         self.count(15);
         let g = gk15_combine(a, b, &f);
-        let floor = 4.0 * EPS * max3(g.abs);
+        // |K − G| below ~64 ulp of the piece's own ∫|σ_t| is rounding
+        // noise: splitting would not reduce it (and could go on forever).
+        let noise = self.noise(o + d * a, o + d * b);
+        let floor = 64.0 * EPS * max3(g.abs) * noise;
         let tiny = b - a <= 64.0 * EPS * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
-        if max3(g.error) <= tol.max(floor) || depth >= 48 || tiny {
+        let left = self.budget.get();
+        self.budget.set(left.saturating_sub(1));
+        if max3(g.error) <= tol.max(floor) || depth >= 40 || tiny || left == 0 {
             let mut e = g.error;
             for c in 0..3 {
-                e[c] += 2.0 * EPS * g.abs[c];
+                e[c] += 2.0 * EPS * g.abs[c] * noise;
             }
             return (g.value, e);
         }
@@ -553,7 +565,9 @@ impl<'m> Quadrature<'m> {
             stack.push((w[0], w[1], 0));
         }
         while let Some((a, b, depth)) = stack.pop() {
-            let ch = Cheb::fit(a, b, |t| m.sigma_t(o + d * t));
+            let ch = Cheb::fit_noisy(a, b, self.noise(o + d * a, o + d * b), |t| {
+                m.sigma_t(o + d * t)
+            });
             self.count(super::rules::CHEB_N as u64);
             let dark = cum.iter().all(|&c| c > 800.0);
             let share = if total > 0.0 {
@@ -680,7 +694,12 @@ impl<'m> Quadrature<'m> {
             std::array::from_fn(|c| (rel * val[c].abs()).max(abs).max(f64::MIN_POSITIVE));
         let prio = |e: &Element| -> f64 {
             let tiny = e.b - e.a <= 64.0 * EPS * e.a.abs().max(e.b.abs()).max(f64::MIN_POSITIVE);
-            if tiny {
+            // An element whose rule error is at the rounding noise of its
+            // integrand gains nothing from bisection.
+            let (o, d) = (self.model.ray.origin, self.model.ray.direction);
+            let noise = self.noise(o + d * e.a, o + d * e.b);
+            let at_noise = (0..3).all(|c| e.gk.error[c] <= 64.0 * EPS * e.gk.abs[c] * noise);
+            if tiny || at_noise {
                 return -1.0;
             }
             // Refinement follows the rule's own error: the shadow error
@@ -718,16 +737,28 @@ impl<'m> Quadrature<'m> {
         // Exact sums, and the full error.
         let elements = heap.len();
         let mut value = [0.0; 3];
+        let mut comp = [0.0; 3];
         let mut error = [0.0; 3];
         for e in heap.iter() {
             let (_, tau_err_end) = lv.tau(e.b);
             for c in 0..3 {
-                value[c] += e.gk.value[c];
+                // Neumaier-compensated sum over many elements.
+                let x = e.gk.value[c];
+                let t = value[c] + x;
+                comp[c] += if value[c].abs() >= x.abs() {
+                    (value[c] - t) + x
+                } else {
+                    (x - t) + value[c]
+                };
+                value[c] = t;
                 error[c] += e.gk.error[c]
                     + e.prop[c]
                     + 4.0 * EPS * e.gk.abs[c]
                     + e.gk.value[c].abs() * tau_err_end[c];
             }
+        }
+        for c in 0..3 {
+            value[c] += comp[c];
         }
         let converged =
             converged && (0..3).all(|c| error[c] <= 2.0 * (rel * value[c].abs()).max(abs));

@@ -163,7 +163,13 @@ pub struct Cheb {
 
 impl Cheb {
     /// Interpolates `f` at the first-kind points of [a, b].
-    pub fn fit(a: f64, b: f64, mut f: impl FnMut(f64) -> V3) -> Cheb {
+    pub fn fit(a: f64, b: f64, f: impl FnMut(f64) -> V3) -> Cheb {
+        Cheb::fit_noisy(a, b, 1.0, f)
+    }
+
+    /// As [`Cheb::fit`], for an integrand whose values carry `noise` times
+    /// the usual rounding (a density evaluated far from its origin).
+    pub fn fit_noisy(a: f64, b: f64, noise: f64, mut f: impl FnMut(f64) -> V3) -> Cheb {
         let p = cheb_points();
         let c = 0.5 * (a + b);
         let h = 0.5 * (b - a);
@@ -209,13 +215,13 @@ impl Cheb {
             let tail = ak[CHEB_N - 1].abs() + ak[CHEB_N - 2].abs();
             // Coefficients at rounding level are noise, not truncation
             // (they would otherwise be multiplied by a huge length).
-            let noise = 8.0 * f64::EPSILON * fmax[ch];
-            truncation[ch] = if tail <= noise {
+            let floor = 8.0 * f64::EPSILON * fmax[ch] * noise;
+            truncation[ch] = if tail <= floor {
                 0.0
             } else {
                 (b - a).abs() * 2.0 * tail
             };
-            rounding[ch] = (b - a).abs() * 8.0 * f64::EPSILON * fmax[ch];
+            rounding[ch] = (b - a).abs() * 8.0 * f64::EPSILON * fmax[ch] * noise;
             error[ch] = truncation[ch] + rounding[ch];
         }
         Cheb {
