@@ -22,6 +22,29 @@
 //!
 //! The reference module reads `scene` and `sampling` (intervals, plans,
 //! switches); `sampling` never reads it.
+//!
+//! # For `mediabench reference [SCENE ...]`
+//!
+//! ```no_run
+//! use mediabench::reference::{cache::{Cache, DEFAULT_DIR}, describe, format_table, Physics, Settings};
+//! use mediabench::sampling::ProfileId;
+//! use mediabench::scene::catalogue;
+//!
+//! let cache = Cache::new(DEFAULT_DIR);
+//! let physics = Physics::of(ProfileId::Pov38); // the --profile's physics switches
+//! let mut reports = Vec::new();
+//! for name in catalogue::names() {
+//!     let scene = catalogue::resolve(name).expect("a scene");
+//!     reports.push(describe(&scene, &physics, &Settings::default(), Some(&cache)).expect("a reference"));
+//! }
+//! print!("{}", format_table(&reports)); // or `{}` of one ReferenceReport per line
+//! ```
+//!
+//! A reference whose `converged` is false has an error estimate above the
+//! tolerance (the table marks it with `!`); its value and error are still
+//! honest. One thing the model leaves out on purpose: POV-Ray skips a light
+//! whose colour at a sample is below 1e-10 in every channel; the reference
+//! integrates every light down to zero (see [`model`]).
 
 // Per-channel arithmetic indexes several [f64; 3] arrays by one channel
 // index, and `!(b > a)` is used on purpose so that NaN takes the guard.
