@@ -65,6 +65,11 @@ pub enum Command {
         after_help = "Examples:\n  mediabench reference\n  mediabench reference absemit spot8 --profile pov-3.6.1"
     )]
     Reference(ReferenceArgs),
+    /// Regenerate the charts, report.html and report.md of a results directory from its files.
+    #[command(
+        after_help = "Examples:\n  mediabench report results/nightly-quick\n  mediabench report results/baseline/nightly-quick\n\nReads summary.csv, timing.csv, references.csv, trial-errors.csv and manifest.json (and\ncoverage.csv, stoprule.csv and compare.csv when present); writes charts/, report.html and\nreport.md into the same directory. `mediabench run` does this at the end of every run."
+    )]
+    Report(ReportArgs),
 }
 
 /// Options shared by commands that build one method configuration.
@@ -135,6 +140,12 @@ pub struct ReferenceArgs {
     /// The profile whose physics switches apply.
     #[arg(long, default_value = "pov-3.8")]
     pub profile: String,
+}
+
+#[derive(Args, Debug)]
+pub struct ReportArgs {
+    /// A results directory written by `mediabench run` or `mediabench merge`.
+    pub dir: PathBuf,
 }
 
 #[derive(Args, Debug)]

@@ -1,6 +1,6 @@
 //! The main job: an experiment run end to end, in one direction —
-//! plan → references → trials → summaries → files — into a staging
-//! directory that replaces the results directory in one rename.
+//! plan → references → trials → summaries → files → report — into a
+//! staging directory that replaces the results directory in one rename.
 
 use crate::experiment::runner::{self, CellInputs, CellResult, RunOptions};
 use crate::experiment::truth::{physics_key, Truth};
@@ -52,6 +52,10 @@ pub enum DriverError {
     },
     #[error("reference of scene {scene}: {message}")]
     Reference { scene: String, message: String },
+    /// The report of the files just written could not be made (a defect:
+    /// the run's own files must read back).
+    #[error("writing the report: {0}")]
+    Report(String),
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DriverError + '_ {
@@ -164,7 +168,7 @@ pub fn run(
     phases.outputs = outputs_s;
 
     let end_unix = manifest::now_unix();
-    let m = Manifest {
+    let mut m = Manifest {
         mediabench_version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: manifest::git_commit(),
         experiment: plan.experiment.name.clone(),
@@ -187,7 +191,27 @@ pub fn run(
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
-    crate::fsutil::write_atomic(&p, &json).map_err(io_err(&p))?;
+    if let Err(e) = crate::fsutil::write_atomic(&p, &json) {
+        layout.abandon();
+        return Err(io_err(&p)(e));
+    }
+
+    // The report (charts, report.html, report.md) from the staged files,
+    // exactly as `mediabench report` makes it; then the manifest again,
+    // with the report's time.
+    let t = Instant::now();
+    if let Err(e) = crate::report::page::write(&layout.staging) {
+        layout.abandon();
+        return Err(DriverError::Report(e.to_string()));
+    }
+    m.phases.report = t.elapsed().as_secs_f64();
+    m.end_unix = manifest::now_unix();
+    m.wall_seconds = start.elapsed().as_secs_f64();
+    let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
+    if let Err(e) = crate::fsutil::write_atomic(&p, &json) {
+        layout.abandon();
+        return Err(io_err(&p)(e));
+    }
     layout.commit().map_err(io_err(&layout.target))?;
     let rejected = plan.cells.iter().filter(|c| c.plan().is_none()).count();
     let _ = results;

@@ -189,6 +189,14 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
     let p = staging.staged(layout::MANIFEST);
     crate::fsutil::write_atomic(&p, &serde_json::to_vec_pretty(&m).expect("serialises"))
         .map_err(io(&p))?;
+    // The merged directory's report, as `mediabench run` writes one.
+    if let Err(e) = crate::report::page::write(&staging.staging) {
+        staging.abandon();
+        return Err(MergeError::Io {
+            path: staging.staging.clone(),
+            source: std::io::Error::other(format!("writing the report: {e}")),
+        });
+    }
     staging.commit().map_err(io(out))?;
     Ok(m)
 }

@@ -4,6 +4,7 @@ mod defaults;
 mod list;
 mod reference;
 mod replay;
+mod report;
 mod run;
 mod show;
 
@@ -21,6 +22,7 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
         Command::List { what } => list::run(&what),
         Command::Show(a) => show::run(a),
         Command::Reference(a) => reference::run(a),
+        Command::Report(a) => report::run(a),
         Command::Merge { dirs, out } => {
             let m = mediabench::merge::merge(&dirs, &out).map_err(|e| match e {
                 mediabench::merge::MergeError::Input(msg) => anyhow::Error::new(BadInput(msg)),

@@ -21,7 +21,14 @@ pub const REFERENCES: &str = "references.csv";
 pub const TRIAL_ERRORS: &str = "trial-errors.csv";
 pub const TRIALS: &str = "trials.csv";
 pub const COVERAGE: &str = "coverage.csv";
+pub const STOPRULE: &str = "stoprule.csv";
+pub const COMPARE: &str = "compare.csv";
+pub const COMPARE_MD: &str = "compare.md";
 pub const MANIFEST: &str = "manifest.json";
+pub const REPORT_HTML: &str = "report.html";
+pub const REPORT_MD: &str = "report.md";
+/// The charts' subdirectory (every chart as NAME.svg and NAME.png).
+pub const CHARTS: &str = "charts";
 
 impl RunLayout {
     /// The layout for `target`, with a staging directory named after this

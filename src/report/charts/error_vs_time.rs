@@ -1,0 +1,40 @@
+//! Error against run time: relative RMSE against ns per ray (timing.csv),
+//! log-log, one figure per scene group with a panel per scene, one line
+//! per configuration across its sweep and the Pareto frontier marked.
+//! Drawn only for experiments with sweeps.
+
+use super::{render, slug, tradeoff, Chart, DrawError};
+use crate::report::data::{Cell, Results};
+
+/// Relative errors below this are rounding (see [`tradeoff::FLOOR`]).
+pub const FLOOR: f64 = tradeoff::FLOOR;
+
+/// The run time of a cell: the median over its timing batches of the
+/// time per ray (the mean where no median was written). The median is
+/// what a preempted batch does not move.
+pub fn cost(c: &Cell) -> Option<f64> {
+    let t = c.timing.as_ref()?;
+    Some(t.ns_per_ray_median.unwrap_or(t.ns_per_ray))
+}
+
+/// One chart per scene group; none without sweeps.
+pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
+    tradeoff::figures(r, "run time", "run time (median ns per ray)", cost)
+        .into_iter()
+        .map(|(group, fig)| {
+            render(
+                format!("error-vs-time-{}", slug(&group)),
+                format!("Error against run time: {group} scenes"),
+                format!(
+                    "Relative RMSE (mean over channels) against the run time per ray (median over timing batches, \
+                     which a preempted batch does not move), both log scale; \
+                     one line per configuration across its sweep. Ringed points on the grey band form the \
+                     Pareto frontier: no other configuration is both faster and more accurate on that scene. \
+                     Errors below {} (rounding) are drawn at {}.",
+                    tradeoff::FLOOR, tradeoff::FLOOR
+                ),
+                &fig,
+            )
+        })
+        .collect()
+}

@@ -1,0 +1,763 @@
+//! The report's loader: reads a results directory's CSV files and manifest
+//! into plain structs, which the charts and the report pages draw from.
+//! Nothing past this module reads a file.
+//!
+//! Columns are found by name, so files may carry extra columns (a later
+//! version's, or another study's) and the optional column groups may be
+//! absent. A missing or garbled required file is [`BadInput`] naming the
+//! file, line and column.
+
+use super::layout;
+use crate::error::BadInput;
+use std::collections::{BTreeMap, HashMap};
+use std::path::{Path, PathBuf};
+
+/// Tags that name a scene group, in order of precedence: a scene belongs
+/// to the first of these among its catalogue tags. The order puts the
+/// property that dominates a scene's numerics first.
+pub const GROUP_TAGS: &[&str] = &[
+    "extreme",
+    "stiff",
+    "lit",
+    "thin",
+    "discontinuous",
+    "atmospheric",
+    "smooth",
+];
+
+/// The group of a scene that is not in the catalogue (or has none of
+/// [`GROUP_TAGS`]).
+pub const OTHER_GROUP: &str = "other";
+
+/// Everything the report shows, read from one results directory.
+#[derive(Clone, Debug)]
+pub struct Results {
+    /// The results directory.
+    pub dir: PathBuf,
+    /// manifest.json, as written (its schema may grow; nothing here
+    /// depends on fields beyond the experiment name).
+    pub manifest: serde_json::Value,
+    /// One per summary.csv row, in file order, with its timing.csv row.
+    pub cells: Vec<Cell>,
+    /// references.csv.
+    pub references: Vec<Reference>,
+    /// Per-trial view-ray samples from trial-errors.csv, by cell id.
+    pub trials: HashMap<String, CellTrials>,
+    /// Rows in trial-errors.csv.
+    pub trial_rows: usize,
+    /// True when summary.csv has the sweep columns.
+    pub has_sweeps: bool,
+    /// coverage.csv, when present.
+    pub coverage: Option<Vec<CoverageRow>>,
+    /// stoprule.csv, when present.
+    pub stoprule: Option<Vec<StopRuleRow>>,
+    /// compare.csv, when present.
+    pub compare: Option<Vec<CompareRow>>,
+}
+
+/// A cell's status in summary.csv.
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub enum Status {
+    /// It ran.
+    Ok,
+    /// The profile rejects the configuration on this scene.
+    Rejected,
+    /// Anything else (e.g. `failed`), as written.
+    Other(String),
+}
+
+/// The sweep a configuration belongs to.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Sweep {
+    /// The sweep's label.
+    pub id: String,
+    /// The keyword it varies.
+    pub keyword: String,
+    /// The value in this configuration, as written.
+    pub value: String,
+}
+
+impl Sweep {
+    /// A number to order the sweep's points by: the first number in the
+    /// value (`2,16` → 2), when there is one.
+    pub fn order(&self) -> Option<f64> {
+        self.value.split(',').next()?.trim().parse().ok()
+    }
+}
+
+/// One summary.csv row (with its timing.csv row).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Cell {
+    /// scene/label.
+    pub cell: String,
+    /// Scene name.
+    pub scene: String,
+    /// The scene's group (see [`GROUP_TAGS`]).
+    pub group: String,
+    /// Configuration label.
+    pub config: String,
+    /// The sweep, for a swept configuration.
+    pub sweep: Option<Sweep>,
+    /// Behaviour profile.
+    pub profile: String,
+    /// Method 1, 2 or 3; none when rejected.
+    pub method: Option<u8>,
+    /// ok, rejected, …
+    pub status: Status,
+    /// The message of a rejected cell.
+    pub message: String,
+    /// Trials run.
+    pub trials: u64,
+    /// Trials with a non-finite result.
+    pub nonfinite: u64,
+    /// Reference value per channel.
+    pub truth: [Option<f64>; 3],
+    /// Relative bias per channel (empty where the truth is 0).
+    pub rel_bias_rgb: [Option<f64>; 3],
+    /// Half-width of the bias's 95% interval per channel (radiance).
+    pub bias_ci95: [Option<f64>; 3],
+    /// Mean over channels of |relative bias|.
+    pub rel_bias: Option<f64>,
+    /// Mean over channels of the relative RMSE.
+    pub rel_rmse: Option<f64>,
+    /// Mean view-ray samples per ray.
+    pub samples_mean: Option<f64>,
+    /// Median samples per ray.
+    pub samples_p50: Option<f64>,
+    /// 95th percentile of samples per ray.
+    pub samples_p95: Option<f64>,
+    /// Largest samples per ray.
+    pub samples_max: Option<f64>,
+    /// Share of stop events that ended at the cap (stop rule only).
+    pub stop_capped_share: Option<f64>,
+    /// The cell's timing.csv row, when it ran.
+    pub timing: Option<Timing>,
+}
+
+impl Cell {
+    /// The relative bias of the channel with the largest |relative bias|,
+    /// with the half-width of its 95% interval relative to that channel's
+    /// truth.
+    pub fn worst_rel_bias(&self) -> Option<(f64, f64)> {
+        let mut best: Option<(f64, f64)> = None;
+        for c in 0..3 {
+            let (Some(b), Some(t)) = (self.rel_bias_rgb[c], self.truth[c]) else {
+                continue;
+            };
+            if !b.is_finite() || t == 0.0 {
+                continue;
+            }
+            let ci = self.bias_ci95[c].map(|h| (h / t).abs()).unwrap_or(0.0);
+            if best.is_none_or(|(x, _)| b.abs() > x.abs()) {
+                best = Some((b, ci));
+            }
+        }
+        best
+    }
+
+    /// True when the cell ran (status ok).
+    pub fn ran(&self) -> bool {
+        self.status == Status::Ok
+    }
+}
+
+/// One timing.csv row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Timing {
+    /// Mean time per ray (ns).
+    pub ns_per_ray: f64,
+    /// Median over batches (ns).
+    pub ns_per_ray_median: Option<f64>,
+    /// 1/(relative MSE × ns per ray), where defined.
+    pub efficiency: Option<f64>,
+}
+
+/// One references.csv row.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Reference {
+    /// Scene name.
+    pub scene: String,
+    /// The physics switches the truth depends on.
+    pub physics: String,
+    /// Reference value per channel.
+    pub truth: [f64; 3],
+    /// Bound on its absolute error per channel.
+    pub error: [f64; 3],
+    /// closed form, quadrature or Monte Carlo.
+    pub how: String,
+}
+
+/// The trials of one cell, from trial-errors.csv.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct CellTrials {
+    /// View-ray samples of each trial, in trial order.
+    pub samples: Vec<f64>,
+    /// Trials whose squared errors are empty (non-finite estimates).
+    pub nonfinite: u64,
+}
+
+/// One coverage.csv row (issue 6's coverage study).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoverageRow {
+    /// scene/label.
+    pub cell: String,
+    /// Scene name.
+    pub scene: String,
+    /// Configuration label.
+    pub config: String,
+    /// Behaviour profile.
+    pub profile: String,
+    /// Method.
+    pub method: String,
+    /// Nominal confidence.
+    pub confidence: f64,
+    /// `variance` or `interval`.
+    pub measure: String,
+    /// `r`, `g`, `b` or `joint`.
+    pub channel: String,
+    /// Events counted.
+    pub events: f64,
+    /// Events covered.
+    pub covered: f64,
+    /// covered / events.
+    pub rate: Option<f64>,
+    /// Wilson interval, low end.
+    pub wilson_lo: Option<f64>,
+    /// Wilson interval, high end.
+    pub wilson_hi: Option<f64>,
+}
+
+/// One stoprule.csv row (the stop-rule isolation study).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StopRuleRow {
+    /// The distribution family.
+    pub family: String,
+    /// The optimal sample count, as written.
+    pub n_opt: String,
+    /// Min samples, as written.
+    pub min: String,
+    /// Max samples, as written.
+    pub max: String,
+    /// Nominal confidence.
+    pub confidence: f64,
+    /// The stop rule.
+    pub rule: String,
+    /// What was measured.
+    pub measure: String,
+    /// Empirical coverage.
+    pub rate: Option<f64>,
+    /// Wilson interval, low end.
+    pub wilson_lo: Option<f64>,
+    /// Wilson interval, high end.
+    pub wilson_hi: Option<f64>,
+    /// Mean samples spent.
+    pub samples_mean: Option<f64>,
+}
+
+/// One compare.csv row (issue 8's `mediabench compare`).
+#[derive(Clone, Debug, PartialEq)]
+pub struct CompareRow {
+    /// scene/label.
+    pub cell: String,
+    /// The metric compared.
+    pub metric: String,
+    /// Baseline value, as written.
+    pub base: String,
+    /// Candidate value, as written.
+    pub cand: String,
+    /// The change, as written.
+    pub change: String,
+    /// p-value, as written.
+    pub p_value: String,
+    /// Adjusted p-value, as written.
+    pub p_adjusted: String,
+    /// improved, regressed, unchanged, only-base or only-cand.
+    pub verdict: String,
+}
+
+/// What a row needs of its file: the path (for messages) and the column
+/// index.
+struct Meta {
+    path: PathBuf,
+    index: HashMap<String, usize>,
+}
+
+/// A CSV file opened for reading by column name.
+struct Table {
+    meta: Meta,
+    reader: csv::Reader<std::fs::File>,
+}
+
+/// One record of a [`Table`], with its line for messages.
+struct Row<'a> {
+    table: &'a Meta,
+    rec: &'a csv::StringRecord,
+    line: u64,
+}
+
+fn bad(msg: String) -> BadInput {
+    BadInput(msg)
+}
+
+impl Table {
+    /// Opens `path`, checking that the header has `required`.
+    fn open(path: &Path, required: &[&str]) -> Result<Table, BadInput> {
+        let mut reader = csv::ReaderBuilder::new()
+            .from_path(path)
+            .map_err(|e| bad(format!("{}: cannot read: {e}", path.display())))?;
+        let header = reader
+            .headers()
+            .map_err(|e| bad(format!("{}: line 1: {e}", path.display())))?
+            .clone();
+        let index: HashMap<String, usize> = header
+            .iter()
+            .enumerate()
+            .map(|(i, h)| (h.to_string(), i))
+            .collect();
+        for r in required {
+            if !index.contains_key(*r) {
+                return Err(bad(format!(
+                    "{}: line 1: no column `{r}` (the header has {})",
+                    path.display(),
+                    header.iter().collect::<Vec<_>>().join(",")
+                )));
+            }
+        }
+        Ok(Table {
+            meta: Meta {
+                path: path.to_path_buf(),
+                index,
+            },
+            reader,
+        })
+    }
+
+    fn has(&self, col: &str) -> bool {
+        self.meta.index.contains_key(col)
+    }
+
+    /// Calls `f` on every record.
+    fn each(&mut self, mut f: impl FnMut(&Row) -> Result<(), BadInput>) -> Result<(), BadInput> {
+        let mut rec = csv::StringRecord::new();
+        loop {
+            let more = self.reader.read_record(&mut rec).map_err(|e| {
+                let line = e
+                    .position()
+                    .map(|p| format!("line {}: ", p.line()))
+                    .unwrap_or_default();
+                bad(format!("{}: {line}{e}", self.meta.path.display()))
+            })?;
+            if !more {
+                return Ok(());
+            }
+            let line = rec.position().map(|p| p.line()).unwrap_or(0);
+            f(&Row {
+                table: &self.meta,
+                rec: &rec,
+                line,
+            })?;
+        }
+    }
+}
+
+impl Row<'_> {
+    fn err(&self, col: &str, what: &str) -> BadInput {
+        bad(format!(
+            "{}: line {}: column `{col}`: {what}",
+            self.table.path.display(),
+            self.line
+        ))
+    }
+
+    /// The text of `col` (empty when the file has no such column).
+    fn text(&self, col: &str) -> &str {
+        self.table
+            .index
+            .get(col)
+            .and_then(|&i| self.rec.get(i))
+            .unwrap_or("")
+    }
+
+    /// The text of a required, non-empty column.
+    fn req(&self, col: &str) -> Result<String, BadInput> {
+        let s = self.text(col);
+        if s.is_empty() {
+            return Err(self.err(col, "empty, but required"));
+        }
+        Ok(s.to_string())
+    }
+
+    /// A number, or none when empty (`nan` and `inf` are numbers).
+    fn f64(&self, col: &str) -> Result<Option<f64>, BadInput> {
+        let s = self.text(col).trim();
+        if s.is_empty() {
+            return Ok(None);
+        }
+        s.parse::<f64>()
+            .map(Some)
+            .map_err(|_| self.err(col, &format!("`{s}` is not a number")))
+    }
+
+    /// A required number.
+    fn req_f64(&self, col: &str) -> Result<f64, BadInput> {
+        self.f64(col)?
+            .ok_or_else(|| self.err(col, "empty, but required"))
+    }
+
+    /// A count, zero when empty.
+    fn count(&self, col: &str) -> Result<u64, BadInput> {
+        let s = self.text(col).trim();
+        if s.is_empty() {
+            return Ok(0);
+        }
+        s.parse::<u64>()
+            .map_err(|_| self.err(col, &format!("`{s}` is not a count")))
+    }
+
+    fn rgb(&self, prefix: &str) -> Result<[Option<f64>; 3], BadInput> {
+        Ok([
+            self.f64(&format!("{prefix}_r"))?,
+            self.f64(&format!("{prefix}_g"))?,
+            self.f64(&format!("{prefix}_b"))?,
+        ])
+    }
+}
+
+/// The group of a catalogue scene (see [`GROUP_TAGS`]).
+pub fn scene_group(scene: &str) -> String {
+    let tags = match crate::scene::catalogue::get(scene) {
+        Some(Ok(s)) => s.tags,
+        _ => return OTHER_GROUP.to_string(),
+    };
+    GROUP_TAGS
+        .iter()
+        .find(|g| tags.iter().any(|t| t == *g))
+        .map(|g| g.to_string())
+        .unwrap_or_else(|| OTHER_GROUP.to_string())
+}
+
+/// The path of a required file, or bad input when it is missing.
+fn required(dir: &Path, file: &str) -> Result<PathBuf, BadInput> {
+    let p = dir.join(file);
+    if !p.is_file() {
+        return Err(bad(format!(
+            "{}: missing; is {} a results directory written by `mediabench run`?",
+            p.display(),
+            dir.display()
+        )));
+    }
+    Ok(p)
+}
+
+/// Reads the results directory `dir`.
+pub fn load(dir: &Path) -> Result<Results, BadInput> {
+    if !dir.is_dir() {
+        return Err(bad(format!("{}: not a directory", dir.display())));
+    }
+    let manifest_path = required(dir, layout::MANIFEST)?;
+    let text = std::fs::read_to_string(&manifest_path)
+        .map_err(|e| bad(format!("{}: cannot read: {e}", manifest_path.display())))?;
+    let manifest: serde_json::Value = serde_json::from_str(&text).map_err(|e| {
+        bad(format!(
+            "{}: line {}: not JSON: {e}",
+            manifest_path.display(),
+            e.line()
+        ))
+    })?;
+    if !manifest.is_object() {
+        return Err(bad(format!(
+            "{}: not a JSON object",
+            manifest_path.display()
+        )));
+    }
+
+    let timing = load_timing(&required(dir, layout::TIMING)?)?;
+    let (mut cells, has_sweeps) = load_summary(&required(dir, layout::SUMMARY)?)?;
+    for c in &mut cells {
+        c.timing = timing.get(&c.cell).cloned();
+    }
+    let references = load_references(&required(dir, layout::REFERENCES)?)?;
+    let (trials, trial_rows) = load_trial_errors(&required(dir, layout::TRIAL_ERRORS)?)?;
+    let optional = |file: &str| Some(dir.join(file)).filter(|p| p.is_file());
+    Ok(Results {
+        dir: dir.to_path_buf(),
+        manifest,
+        cells,
+        references,
+        trials,
+        trial_rows,
+        has_sweeps,
+        coverage: optional(layout::COVERAGE)
+            .map(|p| load_coverage(&p))
+            .transpose()?,
+        stoprule: optional(layout::STOPRULE)
+            .map(|p| load_stoprule(&p))
+            .transpose()?,
+        compare: optional(layout::COMPARE)
+            .map(|p| load_compare(&p))
+            .transpose()?,
+    })
+}
+
+fn load_summary(path: &Path) -> Result<(Vec<Cell>, bool), BadInput> {
+    let mut t = Table::open(path, &["cell", "scene", "config", "status"])?;
+    let has_sweeps = t.has("sweep_id");
+    let mut groups: HashMap<String, String> = HashMap::new();
+    let mut cells = Vec::new();
+    t.each(|r| {
+        let scene = r.req("scene")?;
+        let group = groups
+            .entry(scene.clone())
+            .or_insert_with(|| scene_group(&scene))
+            .clone();
+        let sweep = Some(r.text("sweep_id"))
+            .filter(|s| !s.is_empty())
+            .map(|id| Sweep {
+                id: id.to_string(),
+                keyword: r.text("sweep_keyword").to_string(),
+                value: r.text("sweep_value").to_string(),
+            });
+        let status = match r.text("status") {
+            "ok" => Status::Ok,
+            "rejected" => Status::Rejected,
+            "" => return Err(r.err("status", "empty, but required")),
+            s => Status::Other(s.to_string()),
+        };
+        let method = match r.text("method").trim() {
+            "" => None,
+            s => Some(
+                s.parse::<u8>()
+                    .ok()
+                    .filter(|m| (1..=3).contains(m))
+                    .ok_or_else(|| r.err("method", &format!("`{s}` is not 1, 2 or 3")))?,
+            ),
+        };
+        cells.push(Cell {
+            cell: r.req("cell")?,
+            scene,
+            group,
+            config: r.req("config")?,
+            sweep,
+            profile: r.text("profile").to_string(),
+            method,
+            status,
+            message: r.text("message").to_string(),
+            trials: r.count("trials")?,
+            nonfinite: r.count("nonfinite")?,
+            truth: r.rgb("truth")?,
+            rel_bias_rgb: r.rgb("rel_bias")?,
+            bias_ci95: r.rgb("bias_ci95")?,
+            rel_bias: r.f64("rel_bias")?,
+            rel_rmse: r.f64("rel_rmse")?,
+            samples_mean: r.f64("samples_mean")?,
+            samples_p50: r.f64("samples_p50")?,
+            samples_p95: r.f64("samples_p95")?,
+            samples_max: r.f64("samples_max")?,
+            stop_capped_share: r.f64("stop_capped_share")?,
+            timing: None,
+        });
+        Ok(())
+    })?;
+    Ok((cells, has_sweeps))
+}
+
+fn load_timing(path: &Path) -> Result<HashMap<String, Timing>, BadInput> {
+    let mut t = Table::open(path, &["cell", "ns_per_ray"])?;
+    let mut out = HashMap::new();
+    t.each(|r| {
+        out.insert(
+            r.req("cell")?,
+            Timing {
+                ns_per_ray: r.req_f64("ns_per_ray")?,
+                ns_per_ray_median: r.f64("ns_per_ray_median")?,
+                efficiency: r.f64("efficiency")?,
+            },
+        );
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn load_references(path: &Path) -> Result<Vec<Reference>, BadInput> {
+    let mut t = Table::open(path, &["scene", "truth_r", "truth_g", "truth_b"])?;
+    let mut out = Vec::new();
+    t.each(|r| {
+        let three = |p: &str| -> Result<[f64; 3], BadInput> {
+            let v = r.rgb(p)?;
+            Ok([
+                v[0].unwrap_or(f64::NAN),
+                v[1].unwrap_or(f64::NAN),
+                v[2].unwrap_or(f64::NAN),
+            ])
+        };
+        out.push(Reference {
+            scene: r.req("scene")?,
+            physics: r.text("physics").to_string(),
+            truth: three("truth")?,
+            error: three("error")?,
+            how: r.text("how").to_string(),
+        });
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn load_trial_errors(path: &Path) -> Result<(HashMap<String, CellTrials>, usize), BadInput> {
+    let mut t = Table::open(path, &["cell", "trial", "samples"])?;
+    let mut out: HashMap<String, CellTrials> = HashMap::new();
+    let mut rows = 0;
+    // Rows come in cell order: keep the current cell's entry at hand.
+    let mut current: Option<(String, CellTrials)> = None;
+    t.each(|r| {
+        rows += 1;
+        let cell = r.text("cell");
+        if cell.is_empty() {
+            return Err(r.err("cell", "empty, but required"));
+        }
+        r.count("trial")?;
+        let samples = r.req_f64("samples")?;
+        let sq = r.rgb("sq_err")?;
+        if current.as_ref().is_none_or(|(c, _)| c != cell) {
+            if let Some((c, v)) = current.take() {
+                out.entry(c).or_default().merge(v);
+            }
+            current = Some((cell.to_string(), CellTrials::default()));
+        }
+        let (_, cur) = current.as_mut().expect("set above");
+        cur.samples.push(samples);
+        if sq.iter().all(Option::is_none) {
+            cur.nonfinite += 1;
+        }
+        Ok(())
+    })?;
+    if let Some((c, v)) = current.take() {
+        out.entry(c).or_default().merge(v);
+    }
+    Ok((out, rows))
+}
+
+impl CellTrials {
+    fn merge(&mut self, other: CellTrials) {
+        self.samples.extend(other.samples);
+        self.nonfinite += other.nonfinite;
+    }
+}
+
+fn load_coverage(path: &Path) -> Result<Vec<CoverageRow>, BadInput> {
+    let mut t = Table::open(
+        path,
+        &["config", "confidence", "measure", "channel", "rate"],
+    )?;
+    let mut out = Vec::new();
+    t.each(|r| {
+        out.push(CoverageRow {
+            cell: r.text("cell").to_string(),
+            scene: r.text("scene").to_string(),
+            config: r.req("config")?,
+            profile: r.text("profile").to_string(),
+            method: r.text("method").to_string(),
+            confidence: r.req_f64("confidence")?,
+            measure: r.req("measure")?,
+            channel: r.req("channel")?,
+            events: r.f64("events")?.unwrap_or(0.0),
+            covered: r.f64("covered")?.unwrap_or(0.0),
+            rate: r.f64("rate")?,
+            wilson_lo: r.f64("wilson_lo")?,
+            wilson_hi: r.f64("wilson_hi")?,
+        });
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn load_stoprule(path: &Path) -> Result<Vec<StopRuleRow>, BadInput> {
+    let mut t = Table::open(path, &["family", "confidence", "rule", "rate"])?;
+    let mut out = Vec::new();
+    t.each(|r| {
+        out.push(StopRuleRow {
+            family: r.req("family")?,
+            n_opt: r.text("n_opt").to_string(),
+            min: r.text("min").to_string(),
+            max: r.text("max").to_string(),
+            confidence: r.req_f64("confidence")?,
+            rule: r.req("rule")?,
+            measure: r.text("measure").to_string(),
+            rate: r.f64("rate")?,
+            wilson_lo: r.f64("wilson_lo")?,
+            wilson_hi: r.f64("wilson_hi")?,
+            samples_mean: r.f64("samples_mean")?,
+        });
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn load_compare(path: &Path) -> Result<Vec<CompareRow>, BadInput> {
+    let mut t = Table::open(path, &["cell", "metric", "verdict"])?;
+    let mut out = Vec::new();
+    t.each(|r| {
+        out.push(CompareRow {
+            cell: r.req("cell")?,
+            metric: r.req("metric")?,
+            base: r.text("base").to_string(),
+            cand: r.text("cand").to_string(),
+            change: r.text("change").to_string(),
+            p_value: r.text("p_value").to_string(),
+            p_adjusted: r.text("p_adjusted").to_string(),
+            verdict: r.req("verdict")?,
+        });
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+impl Results {
+    /// The experiment's name (from the manifest, else the directory's).
+    pub fn experiment(&self) -> String {
+        self.manifest
+            .get("experiment")
+            .and_then(|v| v.as_str())
+            .map(str::to_string)
+            .unwrap_or_else(|| {
+                self.dir
+                    .file_name()
+                    .map(|n| n.to_string_lossy().into_owned())
+                    .unwrap_or_default()
+            })
+    }
+
+    /// Scene names in first-seen order.
+    pub fn scenes(&self) -> Vec<String> {
+        unique(self.cells.iter().map(|c| c.scene.clone()))
+    }
+
+    /// Configuration labels in first-seen order.
+    pub fn configs(&self) -> Vec<String> {
+        unique(self.cells.iter().map(|c| c.config.clone()))
+    }
+
+    /// Scene groups in [`GROUP_TAGS`] order (then `other`), each with its
+    /// scenes in first-seen order.
+    pub fn groups(&self) -> Vec<(String, Vec<String>)> {
+        let mut by: BTreeMap<usize, (String, Vec<String>)> = BTreeMap::new();
+        for c in &self.cells {
+            let rank = GROUP_TAGS
+                .iter()
+                .position(|g| *g == c.group)
+                .unwrap_or(GROUP_TAGS.len());
+            let e = by
+                .entry(rank)
+                .or_insert_with(|| (c.group.clone(), Vec::new()));
+            if !e.1.contains(&c.scene) {
+                e.1.push(c.scene.clone());
+            }
+        }
+        by.into_values().collect()
+    }
+}
+
+/// The distinct items of `it`, in first-seen order.
+pub fn unique(it: impl Iterator<Item = String>) -> Vec<String> {
+    let mut seen = std::collections::HashSet::new();
+    it.filter(|s| seen.insert(s.clone())).collect()
+}

@@ -1,0 +1,114 @@
+//! The report of one results directory: charts (charts/NAME.svg and
+//! .png), report.html and report.md, regenerated from the directory's
+//! files alone. `mediabench run` calls [`write`] on its staging directory
+//! before the swap; `mediabench report DIR` calls it on an existing one.
+
+use super::charts::{self, DrawError};
+use super::data::{self, Results};
+use super::layout::{self, RunLayout};
+use super::{headline, html, markdown};
+use crate::error::BadInput;
+use crate::fsutil::write_atomic;
+use std::path::{Path, PathBuf};
+
+/// How many of the largest errors report.html lists.
+const LARGEST: usize = 10;
+
+/// Why a report could not be written.
+#[derive(Debug, thiserror::Error)]
+pub enum ReportError {
+    /// A missing or garbled input file (exit 2).
+    #[error("{0}")]
+    Input(#[source] BadInput),
+    /// A file could not be written.
+    #[error("cannot write {path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    /// A chart could not be drawn.
+    #[error(transparent)]
+    Draw(#[from] DrawError),
+}
+
+/// What a report wrote.
+#[derive(Clone, Debug)]
+pub struct Written {
+    /// The chart names (each as .svg and .png under charts/).
+    pub charts: Vec<String>,
+    /// report.html.
+    pub html: PathBuf,
+    /// report.md.
+    pub markdown: PathBuf,
+}
+
+fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+    move |source| ReportError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// Notes on the charts that the data does not support.
+fn notes(r: &Results, drawn: &[String]) -> Vec<String> {
+    let has = |p: &str| drawn.iter().any(|n| n.starts_with(p));
+    let mut v = Vec::new();
+    if !has("error-vs-time") {
+        v.push(
+            "No error-against-time or error-against-samples curves: the experiment has no sweeps \
+             (experiments/error-vs-time.toml has)."
+                .to_string(),
+        );
+    }
+    if !has("samples") {
+        v.push("No samples-spent chart: no configuration adapts its sample count.".into());
+    }
+    if r.coverage.is_none() {
+        v.push("No coverage calibration chart: this directory has no coverage.csv.".into());
+    }
+    v
+}
+
+/// Renders the charts and pages of `r` without writing anything.
+pub fn render(r: &Results) -> Result<(Vec<charts::Chart>, String, String), DrawError> {
+    let charts = charts::all(r)?;
+    let names: Vec<String> = charts.iter().map(|c| c.name.clone()).collect();
+    let h = headline::headline(r, LARGEST);
+    let page = html::page(r, &h, &charts, &notes(r, &names));
+    let md = markdown::markdown(r, &h);
+    Ok((charts, page, md))
+}
+
+/// Reads the results directory `dir` and writes its charts, report.html
+/// and report.md into it. The charts directory is replaced whole; each
+/// page is written atomically.
+pub fn write(dir: &Path) -> Result<Written, ReportError> {
+    let r = data::load(dir).map_err(ReportError::Input)?;
+    let (charts, page, md) = render(&r)?;
+    let cl = RunLayout::new(&dir.join(layout::CHARTS));
+    cl.prepare().map_err(io(&cl.staging))?;
+    let staged = (|| -> Result<(), ReportError> {
+        for ch in &charts {
+            let p = cl.staged(&format!("{}.svg", ch.name));
+            write_atomic(&p, ch.svg.as_bytes()).map_err(io(&p))?;
+            let p = cl.staged(&format!("{}.png", ch.name));
+            write_atomic(&p, &ch.png).map_err(io(&p))?;
+        }
+        Ok(())
+    })();
+    if let Err(e) = staged {
+        cl.abandon();
+        return Err(e);
+    }
+    cl.commit().map_err(io(&cl.target))?;
+    let html_path = dir.join(layout::REPORT_HTML);
+    write_atomic(&html_path, page.as_bytes()).map_err(io(&html_path))?;
+    let md_path = dir.join(layout::REPORT_MD);
+    write_atomic(&md_path, md.as_bytes()).map_err(io(&md_path))?;
+    Ok(Written {
+        charts: charts.into_iter().map(|c| c.name).collect(),
+        html: html_path,
+        markdown: md_path,
+    })
+}
