@@ -72,6 +72,7 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             }
             Method3Variant::V371 | Method3Variant::Shared => {
                 let shared = variant == Method3Variant::Shared;
+                let stable = plan.sw.stable_numerics;
                 let count = min.div_ceil(2).max(1);
                 let dd = 1.0 / count as f64;
                 let u0 = if shared {
@@ -105,8 +106,14 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
                         let tau = odr.0[ch].to_f64();
                         if tau != 0.0 {
                             let x = -tau * dd;
-                            res.0[ch] =
-                                T::from_f64(res.0[ch].to_f64() * ((1.0 - x.exp()) / (tau * dd)));
+                            // (1 − e^{−τ})/τ: POV-Ray forms 1 − exp, which
+                            // cancels to 0 below τ ≈ 1e-16; expm1 does not.
+                            let f = if stable {
+                                -x.exp_m1() / (tau * dd)
+                            } else {
+                                (1.0 - x.exp()) / (tau * dd)
+                            };
+                            res.0[ch] = T::from_f64(res.0[ch].to_f64() * f);
                         }
                     }
                     iv.te += res;
@@ -153,7 +160,7 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
                 ca.1.div_scalar(3.0) + cm.1.div_scalar(6.0),
             )
         };
-        if cm.0.distance(cb.0) > threshold {
+        if cm.0.distance(cb.0) > threshold && !self.over_budget() {
             let (r2, o2) = self.subdivide(along, iv, mid, b, cm, cb, depth - 1);
             res += r2.div_scalar(2.0);
             odr += o2.div_scalar(2.0);
@@ -189,12 +196,12 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         let cm = self.sample(along, iv, m, true);
         let wl = (m - a) / (b - a);
         let wr = (b - m) / (b - a);
-        let left = if depth > 0 && ca.0.distance(cm.0) > threshold {
+        let left = if depth > 0 && ca.0.distance(cm.0) > threshold && !self.over_budget() {
             self.subdivide_shared(along, iv, a, m, ca, cm, depth - 1)
         } else {
             trapezoid(ca, cm)
         };
-        let right = if depth > 0 && cm.0.distance(cb.0) > threshold {
+        let right = if depth > 0 && cm.0.distance(cb.0) > threshold && !self.over_budget() {
             self.subdivide_shared(along, iv, m, b, cm, cb, depth - 1)
         } else {
             trapezoid(cm, cb)

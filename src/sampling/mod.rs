@@ -173,6 +173,9 @@ pub struct Counters {
     pub stop_events: u32,
     /// Stop events that ended at the sample cap.
     pub capped: u32,
+    /// 1 when the harness's sample budget cut refinement or extra samples
+    /// short (see [`Plan::with_sample_budget`]).
+    pub budget_hit: u32,
 }
 
 impl Counters {
@@ -349,6 +352,38 @@ impl Plan {
         with_plan!(self, p => p.stop.as_ref())
     }
 
+    /// Limits the view-ray samples of one estimate to about `budget`:
+    /// once reached, method 3 stops refining and methods 1 and 2 stop
+    /// taking extra samples, and the estimate's `budget_hit` is set. A
+    /// harness guard for extreme settings (aa_level 20, samples 1,10000);
+    /// off unless set. Fails when the minimum passes alone exceed it.
+    pub fn with_sample_budget(mut self, budget: u64) -> Result<Plan, String> {
+        let base = self.base_samples();
+        if base > budget {
+            return Err(format!(
+                "the minimum passes alone take {base} samples per ray, more than the budget of {budget}"
+            ));
+        }
+        with_plan!(&mut self, p => p.budget = Some(budget));
+        Ok(self)
+    }
+
+    /// View-ray samples every estimate takes before any adaptive step.
+    pub fn base_samples(&self) -> u64 {
+        let c = self.control();
+        let n = self.intervals().len() as u64;
+        match c.method {
+            Method::Random | Method::Even => n * c.samples_min as u64,
+            Method::Adaptive => {
+                let sub = match self.switches().method3 {
+                    profile::Method3Variant::V35 => (c.samples_min / 2 + 1).max(2),
+                    _ => c.samples_min.div_ceil(2).max(1),
+                } as u64;
+                n * (2 * sub + 1)
+            }
+        }
+    }
+
     /// The length of the media segment.
     pub fn depth(&self) -> f64 {
         with_plan!(self, p => p.depth)
@@ -391,13 +426,11 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
         t.regular_view(&mut ivs);
     }
     let counters = t.c;
-    let mut od = color::Rgb::<T>::ZERO;
-    let mut te = color::Rgb::<T>::ZERO;
-    for iv in &ivs {
-        let n = 1.0 / iv.samples as f64;
-        te += iv.te.scale(n) * od.exp_neg();
-        od += iv.od.scale(n);
-    }
+    let (te, od) = if plan.sw.stable_numerics {
+        combine_compensated(&ivs)
+    } else {
+        combine(&ivs)
+    };
     buf.view = ivs;
     Estimate {
         radiance: te.to_array(),
@@ -407,3 +440,34 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
 }
 
 use crate::color;
+
+/// POV-Ray's combination of intervals at channel precision.
+fn combine<T: Channel>(ivs: &[IvState<T>]) -> (color::Rgb<T>, color::Rgb<T>) {
+    let mut od = color::Rgb::<T>::ZERO;
+    let mut te = color::Rgb::<T>::ZERO;
+    for iv in ivs {
+        let n = 1.0 / iv.samples as f64;
+        te += iv.te.scale(n) * od.exp_neg();
+        od += iv.od.scale(n);
+    }
+    (te, od)
+}
+
+/// The same combination with compensated (Neumaier) sums in double, so that
+/// long chains of intervals lose nothing to rounding (`stable_numerics`).
+fn combine_compensated<T: Channel>(ivs: &[IvState<T>]) -> (color::Rgb<T>, color::Rgb<T>) {
+    use crate::stats::sum::Sum;
+    let mut od = [Sum::default(); 3];
+    let mut te = [Sum::default(); 3];
+    for iv in ivs {
+        let n = iv.samples as f64;
+        for c in 0..3 {
+            te[c].add(iv.te.0[c].to_f64() / n * (-od[c].value()).exp());
+            od[c].add(iv.od.0[c].to_f64() / n);
+        }
+    }
+    (
+        color::Rgb::from_f64(color::Rgb(te.map(|s| s.value()))),
+        color::Rgb::from_f64(color::Rgb(od.map(|s| s.value()))),
+    )
+}

@@ -122,6 +122,8 @@ pub struct PlanT<T> {
     pub(crate) all_isotropic: bool,
     pub(crate) layout: LitLayout,
     pub(crate) settings: Vec<Resolved>,
+    /// The harness's sample budget per estimate, if any.
+    pub(crate) budget: Option<u64>,
 }
 
 /// Resolves the settings of every medium of `scene` under `cfg`.
@@ -291,6 +293,7 @@ impl<T: Channel> PlanT<T> {
             layout,
             settings,
             media,
+            budget: None,
         })
     }
 }

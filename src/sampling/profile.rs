@@ -97,6 +97,7 @@ impl ProfileId {
             too_few_intervals_error: false,
             aa_threshold_first_chain: false,
             ratio_weight: RatioWeight::PerSegment,
+            stable_numerics: false,
             shadowless_scatter: false,
             phase_mix: PhaseMix::Average,
             sky_depth: SKY_DEPTH_37,
@@ -135,6 +136,7 @@ impl ProfileId {
                 jitter: JitterForm::Centred,
                 method3: Method3Variant::Shared,
                 float32: false,
+                stable_numerics: true,
                 ..pov38
             },
         }
@@ -350,6 +352,7 @@ pub struct Switches {
     pub too_few_intervals_error: bool,
     pub aa_threshold_first_chain: bool,
     pub ratio_weight: RatioWeight,
+    pub stable_numerics: bool,
     pub shadowless_scatter: bool,
     pub phase_mix: PhaseMix,
     pub sky_depth: f64,
@@ -399,6 +402,7 @@ pub const SWITCHES: &[SwitchInfo] = &[
     SwitchInfo { name: "too_few_intervals_error", kind: SwitchKind::Estimator, spec: "§2.4", values: "true | false", meaning: "the documented \"Too few sampling intervals.\" error when lit and unlit segments outnumber `intervals`" },
     SwitchInfo { name: "aa_threshold_first_chain", kind: SwitchKind::Estimator, spec: "§2.1", values: "true | false", meaning: "3.6: the aa_threshold minimum is taken over the first media list only" },
     SwitchInfo { name: "ratio_weight", kind: SwitchKind::Estimator, spec: "§2.3", values: "per-segment | length", meaning: "ratio weight of a segment: ratio or 1-ratio whatever its length (POV-Ray), or times its length" },
+    SwitchInfo { name: "stable_numerics", kind: SwitchKind::Estimator, spec: "issue 9; docs/numerics.md", values: "true | false", meaning: "the harness's stable arithmetic instead of POV-Ray's: expm1 in method 3's (1-e^-t)/t, Welford's variance for the stop rule, compensated sums when combining intervals" },
     SwitchInfo { name: "shadowless_scatter", kind: SwitchKind::Physics, spec: "§2.2", values: "true | false", meaning: "shadowless lights scatter in media (without a shadow test); POV-Ray never lets them" },
     SwitchInfo { name: "phase_mix", kind: SwitchKind::Physics, spec: "§6.2", values: "average | per-list | weighted", meaning: "combined phase factor: sum over media divided by the number of media (3.7+), of media lists (3.6), or weighted by each medium's sigma_s" },
     SwitchInfo { name: "sky_depth", kind: SwitchKind::Physics, spec: "§2.1", values: "number > 0", meaning: "hit distance of a sky ray: 2e10 in 3.7+, 1e7 in 3.6" },
@@ -492,6 +496,7 @@ impl Switches {
                     _ => return Err(bad()),
                 }
             }
+            "stable_numerics" => self.stable_numerics = b()?,
             "shadowless_scatter" => self.shadowless_scatter = b()?,
             "phase_mix" => {
                 self.phase_mix = match value {
@@ -545,6 +550,7 @@ impl Switches {
                 RatioWeight::PerSegment => "per-segment".into(),
                 RatioWeight::Length => "length".into(),
             },
+            "stable_numerics" => self.stable_numerics.to_string(),
             "shadowless_scatter" => self.shadowless_scatter.to_string(),
             "phase_mix" => match self.phase_mix {
                 PhaseMix::Average => "average".into(),

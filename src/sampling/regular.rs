@@ -14,7 +14,7 @@ use super::stoprule::variance_of_mean;
 use super::tracer::{Along, IvState, Tracer};
 use super::uniform::Uniform;
 use super::StopEvent;
-use crate::color::Channel;
+use crate::color::{Channel, Rgb};
 
 /// Method 2's position of sample `j` of `n` for draw `r`.
 #[inline(always)]
@@ -31,6 +31,19 @@ pub fn even_position(j: u32, n: u32, r: f64, jitter: f64, form: JitterForm) -> f
 }
 
 impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
+    /// The variance of an interval's mean, Va: POV-Ray's
+    /// (Σx²/n − (Σx/n)²)/n at channel precision, or under `stable_numerics`
+    /// Welford's M2/n² in double, which neither cancels nor overflows.
+    #[inline]
+    fn interval_va(&self, iv: &IvState<T>) -> Rgb<T> {
+        if self.plan.sw.stable_numerics {
+            let n2 = iv.samples as f64 * iv.samples as f64;
+            Rgb::from_f64(Rgb(iv.m2.map(|m| m / n2)))
+        } else {
+            variance_of_mean(iv.te, iv.te2, iv.samples)
+        }
+    }
+
     /// Samples every view-ray interval with methods 1 or 2, then the extra
     /// variance-driven samples.
     pub(crate) fn regular_view(&mut self, ivs: &mut [IvState<T>]) {
@@ -48,19 +61,22 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         for (index, iv) in ivs.iter_mut().enumerate() {
             let mut capped = false;
             if iv.samples < rule.max {
-                let mut va = variance_of_mean(iv.te, iv.te2, iv.samples);
+                let mut va = self.interval_va(iv);
                 while !rule.satisfied(iv.samples, va) {
+                    if self.over_budget() {
+                        break;
+                    }
                     let u = self.draw();
                     self.sample(Along::View, iv, u, false);
                     if rule.capped(iv.samples) {
                         capped = true;
                         break;
                     }
-                    va = variance_of_mean(iv.te, iv.te2, iv.samples);
+                    va = self.interval_va(iv);
                 }
             }
             let n = iv.samples;
-            let va = variance_of_mean(iv.te, iv.te2, n);
+            let va = self.interval_va(iv);
             self.stop_event(StopEvent {
                 interval: index as u32,
                 n,

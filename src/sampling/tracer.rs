@@ -32,6 +32,10 @@ pub(crate) struct IvState<T> {
     pub od: Rgb<T>,
     pub te: Rgb<T>,
     pub te2: Rgb<T>,
+    /// Welford's running mean and sum of squared deviations of the sample
+    /// values, in double (kept only under `stable_numerics`).
+    pub mean: [f64; 3],
+    pub m2: [f64; 3],
 }
 
 impl<T: Channel> IvState<T> {
@@ -44,6 +48,8 @@ impl<T: Channel> IvState<T> {
             od: Rgb::ZERO,
             te: Rgb::ZERO,
             te2: Rgb::ZERO,
+            mean: [0.0; 3],
+            m2: [0.0; 3],
         }
     }
 }
@@ -182,11 +188,20 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
         } else {
             em * (-ext).scale(d0).exp().scale(iv.ds)
         };
+        iv.samples += 1;
         if !method3 {
             iv.te += c;
             iv.te2 += c * c;
+            if plan.sw.stable_numerics {
+                let k = iv.samples as f64;
+                for ch in 0..3 {
+                    let x = c.0[ch].to_f64();
+                    let d = x - iv.mean[ch];
+                    iv.mean[ch] += d / k;
+                    iv.m2[ch] += d * (x - iv.mean[ch]);
+                }
+            }
         }
-        iv.samples += 1;
         (c, od)
     }
 
@@ -353,6 +368,18 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
             super::regular::even_position(j, min, r, plan.control.jitter, plan.sw.jitter)
         } else {
             r
+        }
+    }
+
+    /// True (and recorded) once the view ray has used the sample budget.
+    #[inline]
+    pub fn over_budget(&mut self) -> bool {
+        match self.plan.budget {
+            Some(b) if self.c.samples >= b => {
+                self.c.budget_hit = 1;
+                true
+            }
+            _ => false,
         }
     }
 
