@@ -44,7 +44,15 @@ pub struct Outcome {
 /// A failure of the run itself (not of its input).
 #[derive(Debug, thiserror::Error)]
 pub enum DriverError {
-    #[error("cannot write results to {path}: {source}")]
+    /// The output directory cannot be created or written at the start:
+    /// bad input (exit 2), and nothing was written.
+    #[error("cannot write results to {} (choose another --out)", path.display())]
+    Unwritable {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("cannot write results to {}", path.display())]
     Io {
         path: PathBuf,
         #[source]
@@ -113,7 +121,10 @@ pub fn run(
     };
 
     let layout = RunLayout::new(&opts.out);
-    layout.prepare().map_err(io_err(&layout.staging))?;
+    layout.prepare().map_err(|source| DriverError::Unwritable {
+        path: layout.target.clone(),
+        source,
+    })?;
     let result = (|| -> Result<(Vec<CellResult>, f64, f64), DriverError> {
         let t = Instant::now();
         let mut sink = tables::TrialFiles::create(&layout.staging, &plan.columns, opts.raw)
@@ -151,6 +162,10 @@ pub fn run(
             .collect();
         let p = layout.staged(layout::REFERENCES);
         tables::write_references(&p, &rows, &plan.columns).map_err(io_err(&p))?;
+        if !plan.experiment.stability.is_empty() {
+            let p = layout.staged(layout::STABILITY);
+            crate::report::stability::write(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
+        }
         Ok((results, trials_s, t.elapsed().as_secs_f64()))
     })();
     let (results, trials_s, outputs_s) = match result {

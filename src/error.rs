@@ -24,6 +24,10 @@ pub fn is_bad_input(e: &(dyn std::error::Error + 'static)) -> bool {
             || err.is::<crate::sampling::PlanError>()
             || err.is::<crate::sampling::settings::KeywordError>()
             || err.is::<crate::sampling::SwitchError>()
+            || matches!(
+                err.downcast_ref::<crate::driver::DriverError>(),
+                Some(crate::driver::DriverError::Unwritable { .. })
+            )
         {
             return true;
         }

@@ -169,3 +169,129 @@ fn bad_keywords_and_switches_on_the_command_line() {
         assert!(err.contains(needle), "{args:?}: {err}");
     }
 }
+
+const GOOD_EXP: &str = r#"name = "e"
+trials = 4
+[scenes]
+names = ["absemit"]
+[[configs]]
+label = "m1"
+profile = "pov-3.8"
+[configs.set]
+method = 1
+"#;
+
+/// Runs `run` on an experiment file with `text` into `out`; returns (exit
+/// code, stderr, whether `out` exists afterwards).
+fn run_exp(name: &str, text: &str) -> (i32, String, bool) {
+    let d = scratch(name);
+    std::fs::write(d.join("e.toml"), text).unwrap();
+    let o = mediabench(&["run", "e.toml", "--out", "out"], &d);
+    let exists = d.join("out").exists();
+    let _ = std::fs::remove_dir_all(&d);
+    (
+        o.status.code().unwrap_or(-1),
+        String::from_utf8_lossy(&o.stderr).into_owned(),
+        exists,
+    )
+}
+
+#[test]
+fn a_good_experiment_runs() {
+    let (code, err, out) = run_exp("goodexp", GOOD_EXP);
+    assert_eq!(code, 0, "{err}");
+    assert!(out);
+}
+
+#[test]
+fn experiment_errors_name_file_line_field_and_touch_nothing() {
+    let cases: &[(&str, String, &[&str])] = &[
+        (
+            "malformed",
+            GOOD_EXP.replace("[scenes]", "[scenes"),
+            &["e.toml:3:"],
+        ),
+        (
+            "type",
+            GOOD_EXP.replace("trials = 4", "trials = \"four\""),
+            &["e.toml:2:", "trials"],
+        ),
+        (
+            "unknown",
+            GOOD_EXP.replace("trials = 4", "trails = 4"),
+            &["e.toml:2:", "trails", "allowed:", "trials"],
+        ),
+        (
+            "range",
+            GOOD_EXP.replace("trials = 4", "trials = 0"),
+            &["e.toml:2:", "trials", "from 1 to"],
+        ),
+        (
+            "keyword",
+            GOOD_EXP.replace("method = 1", "methd = 1"),
+            &["e.toml:9:", "configs[0].set.methd", "allowed:", "method"],
+        ),
+        (
+            "value",
+            GOOD_EXP.replace("method = 1", "method = 7"),
+            &["e.toml:9:", "Sample method choices are 1, 2, or 3."],
+        ),
+        (
+            "profile",
+            GOOD_EXP.replace("pov-3.8", "pov-3.9"),
+            &["e.toml:7:", "configs[0].profile", "pov-3.8"],
+        ),
+        (
+            "scene",
+            GOOD_EXP.replace("\"absemit\"", "\"absemitt\""),
+            &["e.toml:4:", "scenes.names", "allowed:", "absemit"],
+        ),
+        (
+            "empty",
+            GOOD_EXP.replace("names = [\"absemit\"]", "names = []"),
+            &["e.toml:3:", "scenes", "empty"],
+        ),
+        (
+            "switch",
+            format!("{GOOD_EXP}[configs.switches]\nchi2 = \"cephes\"\n"),
+            &["e.toml:11:", "chi2", "pov | exact"],
+        ),
+    ];
+    for (name, text, needles) in cases {
+        let (code, err, out) = run_exp(name, text);
+        assert_eq!(code, 2, "{name}: {err}");
+        for n in *needles {
+            assert!(err.contains(n), "{name}: `{n}` missing from:\n{err}");
+        }
+        assert!(!out, "{name}: an output directory was created");
+        assert!(err.lines().count() <= 6, "{name}: not one screen:\n{err}");
+    }
+}
+
+#[test]
+fn an_empty_selection_after_filters() {
+    let d = scratch("filter");
+    std::fs::write(d.join("e.toml"), GOOD_EXP).unwrap();
+    let o = mediabench(
+        &["run", "e.toml", "--tags", "no-such-tag", "--out", "out"],
+        &d,
+    );
+    assert_eq!(o.status.code(), Some(2));
+    assert!(String::from_utf8_lossy(&o.stderr).contains("empty"));
+    assert!(!d.join("out").exists());
+}
+
+#[test]
+fn an_unwritable_output_directory_is_bad_input() {
+    let d = scratch("unwritable");
+    std::fs::write(d.join("e.toml"), GOOD_EXP).unwrap();
+    std::fs::write(d.join("file"), "not a directory").unwrap();
+    let o = mediabench(&["run", "e.toml", "--out", "file/out"], &d);
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert_eq!(o.status.code(), Some(2), "{err}");
+    assert!(err.contains("cannot write results to file/out"), "{err}");
+    assert_eq!(
+        std::fs::read_to_string(d.join("file")).unwrap(),
+        "not a directory"
+    );
+}

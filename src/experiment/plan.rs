@@ -8,7 +8,7 @@
 
 use super::seed::cell_seed;
 use super::spec::Experiment;
-use crate::sampling::{Method, Plan, Switches};
+use crate::sampling::{Plan, Switches};
 
 /// Whether a cell can run.
 #[derive(Clone, Debug)]
@@ -96,19 +96,6 @@ pub struct RunPlan {
     pub shard: Option<Shard>,
 }
 
-/// An upper bound on the view-ray samples of one ray under a plan.
-pub fn samples_bound(plan: &Plan) -> u64 {
-    let c = plan.control();
-    let n = plan.intervals().len() as u64;
-    match c.method {
-        Method::Random | Method::Even => n * (c.samples_max as u64 + 1),
-        Method::Adaptive => {
-            let sub = (c.samples_min as u64 / 2 + 1).max(2);
-            n * (1 + sub * (1u64 << c.aa_level.min(40)))
-        }
-    }
-}
-
 impl RunPlan {
     /// Expands `experiment` (optionally one shard of it).
     pub fn new(experiment: Experiment, shard: Option<Shard>) -> RunPlan {
@@ -122,20 +109,21 @@ impl RunPlan {
             let needs = scene.needs();
             columns.lights |= needs.media_lights > 0;
             for (ci, cfg) in experiment.configs.iter().enumerate() {
-                let status = match Plan::new(scene, &cfg.method) {
+                if !cfg.runs_on(&scene.name) {
+                    continue;
+                }
+                let compiled = Plan::new(scene, &cfg.method)
+                    .map_err(|e| e.to_string())
+                    .and_then(|p| match experiment.max_samples_per_ray {
+                        Some(cap) => p.with_sample_budget(cap),
+                        None => Ok(p),
+                    });
+                let status = match compiled {
                     Ok(p) => {
-                        let bound = samples_bound(&p);
-                        match experiment.max_samples_per_ray {
-                            Some(cap) if bound > cap => CellStatus::Rejected(format!(
-                                "up to {bound} samples per ray exceed the experiment's max_samples_per_ray {cap}"
-                            )),
-                            _ => {
-                                columns.stop_rule |= p.stop_rule().is_some();
-                                CellStatus::Ready(Box::new(p))
-                            }
-                        }
+                        columns.stop_rule |= p.stop_rule().is_some();
+                        CellStatus::Ready(Box::new(p))
                     }
-                    Err(e) => CellStatus::Rejected(e.to_string()),
+                    Err(e) => CellStatus::Rejected(e),
                 };
                 let cell = CellPlan {
                     index,

@@ -26,14 +26,73 @@ pub struct ExperimentFile {
     pub seed: Option<Spanned<i64>>,
     pub trials: Option<Spanned<i64>>,
     pub batches: Option<Spanned<i64>>,
-    /// A cap on media samples per ray for every cell; a configuration
-    /// whose bound exceeds it is rejected (status `rejected`).
+    /// A budget of view-ray samples per estimate for every cell: method 3
+    /// stops refining and methods 1 and 2 stop taking extra samples there
+    /// (the estimate's `budget_hit`); a cell whose minimum passes alone
+    /// exceed it is rejected.
     pub max_samples_per_ray: Option<Spanned<i64>>,
     pub scenes: Spanned<ScenesFile>,
     #[serde(default)]
     pub configs: Vec<Spanned<ConfigFile>>,
     #[serde(default)]
     pub sweeps: Vec<Spanned<SweepFile>>,
+    /// Notes on POV-Ray's own behaviour for a stability suite; with any,
+    /// the run writes stability.csv.
+    #[serde(default)]
+    pub stability: Vec<Spanned<StabilityFile>>,
+}
+
+/// `[[stability]]`: what POV-Ray itself does on some cells.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StabilityFile {
+    /// Scene names the note applies to (default: all).
+    #[serde(default)]
+    pub scenes: Vec<String>,
+    /// Profiles (default: all).
+    #[serde(default)]
+    pub profiles: Vec<Spanned<String>>,
+    /// Methods 1, 2, 3 (default: all).
+    #[serde(default)]
+    pub methods: Vec<Spanned<i64>>,
+    /// Configuration labels (default: all).
+    #[serde(default)]
+    pub configs: Vec<String>,
+    /// `pov-defect` (POV-Ray misbehaves; a profile reproducing it is
+    /// faithful) or `method-limit` (the method itself cannot do better).
+    pub kind: Spanned<String>,
+    /// What POV-Ray (or the method) does there.
+    pub behaviour: String,
+    /// Whether a real POV-Ray render showed it (false: from the spec).
+    pub verified: bool,
+}
+
+/// A checked stability note.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilityNote {
+    pub scenes: Vec<String>,
+    pub profiles: Vec<ProfileId>,
+    pub methods: Vec<u8>,
+    pub configs: Vec<String>,
+    pub kind: String,
+    pub behaviour: String,
+    pub verified: bool,
+}
+
+impl StabilityNote {
+    /// True when the note applies to (scene, label, profile, method).
+    pub fn applies(
+        &self,
+        scene: &str,
+        label: &str,
+        profile: ProfileId,
+        method: Option<u8>,
+    ) -> bool {
+        (self.scenes.is_empty() || self.scenes.iter().any(|s| s == scene))
+            && (self.configs.is_empty() || self.configs.iter().any(|c| c == label))
+            && (self.profiles.is_empty() || self.profiles.contains(&profile))
+            && (self.methods.is_empty() || method.is_some_and(|m| self.methods.contains(&m)))
+    }
 }
 
 /// `[scenes]`: which scenes run.
@@ -59,7 +118,12 @@ pub struct ScenesFile {
 #[serde(deny_unknown_fields)]
 pub struct ConfigFile {
     pub label: Spanned<String>,
-    pub profile: Spanned<String>,
+    /// One profile, or …
+    pub profile: Option<Spanned<String>>,
+    /// … several: one configuration per profile, labelled `label@profile`.
+    pub profiles: Option<Spanned<Vec<Spanned<String>>>>,
+    /// Run only on these scenes of the selection (default: all).
+    pub scenes: Option<Spanned<Vec<Spanned<String>>>>,
     pub pov_version: Option<Spanned<String>>,
     #[serde(default)]
     pub set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
@@ -73,7 +137,9 @@ pub struct ConfigFile {
 #[serde(deny_unknown_fields)]
 pub struct SweepFile {
     pub label: Spanned<String>,
-    pub profile: Spanned<String>,
+    pub profile: Option<Spanned<String>>,
+    pub profiles: Option<Spanned<Vec<Spanned<String>>>>,
+    pub scenes: Option<Spanned<Vec<Spanned<String>>>>,
     pub pov_version: Option<Spanned<String>>,
     #[serde(default)]
     pub set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
@@ -92,6 +158,17 @@ pub struct ConfigEntry {
     pub method: MethodConfig,
     /// The sweep this configuration belongs to and its value there.
     pub sweep: Option<SweepPoint>,
+    /// The scenes it runs on, when restricted.
+    pub scenes: Option<Vec<String>>,
+}
+
+impl ConfigEntry {
+    /// True when this configuration runs on scene `name`.
+    pub fn runs_on(&self, name: &str) -> bool {
+        self.scenes
+            .as_ref()
+            .is_none_or(|s| s.iter().any(|x| x == name))
+    }
 }
 
 /// A configuration's place in a sweep.
@@ -117,6 +194,8 @@ pub struct Experiment {
     pub max_samples_per_ray: Option<u64>,
     pub scenes: Vec<Scene>,
     pub configs: Vec<ConfigEntry>,
+    /// Stability notes; non-empty makes the run write stability.csv.
+    pub stability: Vec<StabilityNote>,
 }
 
 /// Upper limits that keep a run bounded.
@@ -144,8 +223,9 @@ fn value_text(v: &toml::Value) -> Option<String> {
 /// Text that is safe in a label and a file name.
 fn label_safe(s: &str) -> bool {
     !s.is_empty()
-        && s.chars()
-            .all(|c| c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | ',' | '/' | '+'))
+        && s.chars().all(|c| {
+            c.is_ascii_alphanumeric() || matches!(c, '-' | '_' | '.' | ',' | '/' | '+' | '@')
+        })
 }
 
 struct Builder<'a> {
@@ -217,6 +297,69 @@ impl Builder<'_> {
         Ok(cfg)
     }
 
+    /// The profile names of a configuration: `profile` or `profiles`
+    /// (exactly one of them), with whether a list was given.
+    fn profile_list(
+        &self,
+        field: &str,
+        at: Option<Range<usize>>,
+        one: &Option<Spanned<String>>,
+        many: &Option<Spanned<Vec<Spanned<String>>>>,
+    ) -> Res<(Vec<Spanned<String>>, bool)> {
+        match (one, many) {
+            (Some(p), None) => Ok((vec![p.clone()], false)),
+            (None, Some(list)) if !list.get_ref().is_empty() => Ok((list.get_ref().clone(), true)),
+            (None, Some(list)) => self.err(
+                span(list),
+                &format!("{field}.profiles"),
+                "the list is empty",
+                None,
+            ),
+            _ => {
+                let allowed = ProfileId::ALL.map(|p| p.name()).join(", ");
+                self.err(
+                    at,
+                    field,
+                    "give exactly one of `profile` or `profiles`",
+                    Some(allowed),
+                )
+            }
+        }
+    }
+
+    /// A configuration's scene restriction, checked against the selection.
+    fn scene_list(
+        &self,
+        field: &str,
+        list: &Option<Spanned<Vec<Spanned<String>>>>,
+        selected: &[Scene],
+    ) -> Res<Option<Vec<String>>> {
+        let Some(list) = list else {
+            return Ok(None);
+        };
+        let mut out = Vec::new();
+        for n in list.get_ref() {
+            if !selected.iter().any(|s| &s.name == n.get_ref()) {
+                let names = selected
+                    .iter()
+                    .map(|s| s.name.as_str())
+                    .collect::<Vec<_>>()
+                    .join(", ");
+                return self.err(
+                    span(n),
+                    &format!("{field}.scenes"),
+                    format!(
+                        "scene `{}` is not in the experiment's selection",
+                        n.get_ref()
+                    ),
+                    Some(names),
+                );
+            }
+            out.push(n.get_ref().clone());
+        }
+        Ok(Some(out))
+    }
+
     fn settings(
         &self,
         field: &str,
@@ -255,6 +398,22 @@ impl Builder<'_> {
                     &format!("{field}.set.{key}"),
                     e.message,
                     Some(e.allowed),
+                );
+            }
+            let mut one = MediaSettings::default();
+            let _ = one.set(key, &text);
+            if let Err(e) = one.check_universal() {
+                return self.err(
+                    span(v),
+                    &format!("{field}.set.{key}"),
+                    e.to_string(),
+                    Some(
+                        KEYWORDS
+                            .iter()
+                            .find(|(k, _)| k == key)
+                            .map(|(_, a)| a.to_string())
+                            .unwrap_or_default(),
+                    ),
                 );
             }
         }
@@ -431,7 +590,7 @@ impl Experiment {
                     span(label),
                     field,
                     format!(
-                        "label `{text}` has characters outside letters, digits and - _ . , / +"
+                        "label `{text}` has characters outside letters, digits and - _ . , / + @"
                     ),
                     None,
                 );
@@ -446,26 +605,33 @@ impl Experiment {
             }
             Ok(())
         };
-        for (i, c) in f.configs.iter().enumerate() {
-            let c = c.get_ref();
+        for (i, cf) in f.configs.iter().enumerate() {
+            let c = cf.get_ref();
             let field = format!("configs[{i}]");
-            check_label(
-                &c.label,
-                &format!("{field}.label"),
-                &configs,
-                c.label.get_ref(),
-            )?;
-            let method = b.method(&field, &c.profile, &c.pov_version, &c.set, &c.switches)?;
-            configs.push(ConfigEntry {
-                label: c.label.get_ref().clone(),
-                method,
-                sweep: None,
-            });
+            let (profiles, listed) = b.profile_list(&field, span(cf), &c.profile, &c.profiles)?;
+            let scenes_on = b.scene_list(&field, &c.scenes, &scenes)?;
+            for p in &profiles {
+                let label = if listed {
+                    format!("{}@{}", c.label.get_ref(), p.get_ref())
+                } else {
+                    c.label.get_ref().clone()
+                };
+                check_label(&c.label, &format!("{field}.label"), &configs, &label)?;
+                let method = b.method(&field, p, &c.pov_version, &c.set, &c.switches)?;
+                configs.push(ConfigEntry {
+                    label,
+                    method,
+                    sweep: None,
+                    scenes: scenes_on.clone(),
+                });
+            }
         }
         for (i, s) in f.sweeps.iter().enumerate() {
             let s = s.get_ref();
             let field = format!("sweeps[{i}]");
-            let base = b.method(&field, &s.profile, &s.pov_version, &s.set, &s.switches)?;
+            let (profiles, listed) =
+                b.profile_list(&field, span(&s.label), &s.profile, &s.profiles)?;
+            let scenes_on = b.scene_list(&field, &s.scenes, &scenes)?;
             let kw = s.keyword.get_ref();
             if !KEYWORDS.iter().any(|(k, _)| k == kw) {
                 let allowed = KEYWORDS
@@ -488,38 +654,52 @@ impl Experiment {
                     None,
                 );
             }
-            for v in s.values.get_ref() {
-                let text = match value_text(v.get_ref()) {
-                    Some(t) => t,
-                    None => {
+            for p in &profiles {
+                let base = b.method(&field, p, &s.pov_version, &s.set, &s.switches)?;
+                for v in s.values.get_ref() {
+                    let text = match value_text(v.get_ref()) {
+                        Some(t) => t,
+                        None => {
+                            return b.err(
+                                span(v),
+                                &format!("{field}.values"),
+                                "expected a number or an array of numbers",
+                                None,
+                            )
+                        }
+                    };
+                    let mut method = base.clone();
+                    if let Err(e) = method.settings.set(kw, &text) {
                         return b.err(
                             span(v),
                             &format!("{field}.values"),
-                            "expected a number or an array of numbers",
-                            None,
-                        )
+                            e.message,
+                            Some(e.allowed),
+                        );
                     }
-                };
-                let mut method = base.clone();
-                if let Err(e) = method.settings.set(kw, &text) {
-                    return b.err(
-                        span(v),
-                        &format!("{field}.values"),
-                        e.message,
-                        Some(e.allowed),
-                    );
+                    let mut one = MediaSettings::default();
+                    let _ = one.set(kw, &text);
+                    if let Err(e) = one.check_universal() {
+                        return b.err(span(v), &format!("{field}.values"), e.to_string(), None);
+                    }
+                    let id = if listed {
+                        format!("{}@{}", s.label.get_ref(), p.get_ref())
+                    } else {
+                        s.label.get_ref().clone()
+                    };
+                    let label = format!("{id}/{text}");
+                    check_label(&s.label, &format!("{field}.label"), &configs, &label)?;
+                    configs.push(ConfigEntry {
+                        label,
+                        method,
+                        sweep: Some(SweepPoint {
+                            id,
+                            keyword: kw.clone(),
+                            value: text,
+                        }),
+                        scenes: scenes_on.clone(),
+                    });
                 }
-                let label = format!("{}/{}", s.label.get_ref(), text);
-                check_label(&s.label, &format!("{field}.label"), &configs, &label)?;
-                configs.push(ConfigEntry {
-                    label,
-                    method,
-                    sweep: Some(SweepPoint {
-                        id: s.label.get_ref().clone(),
-                        keyword: kw.clone(),
-                        value: text,
-                    }),
-                });
             }
         }
         if configs.is_empty() {
@@ -529,6 +709,58 @@ impl Experiment {
                 "the experiment has no [[configs]] and no [[sweeps]]",
                 None,
             );
+        }
+        let mut stability = Vec::new();
+        for (i, n) in f.stability.iter().enumerate() {
+            let nf = n.get_ref();
+            let field = format!("stability[{i}]");
+            let kind = nf.kind.get_ref();
+            if kind != "pov-defect" && kind != "method-limit" {
+                return b.err(
+                    span(&nf.kind),
+                    &format!("{field}.kind"),
+                    format!("unknown kind `{kind}`"),
+                    Some("pov-defect, method-limit".into()),
+                );
+            }
+            let mut profiles = Vec::new();
+            for p in &nf.profiles {
+                match p.get_ref().parse::<ProfileId>() {
+                    Ok(id) => profiles.push(id),
+                    Err(e) => return b.err(span(p), &format!("{field}.profiles"), e, None),
+                }
+            }
+            let mut methods = Vec::new();
+            for m in &nf.methods {
+                if !(1..=3).contains(m.get_ref()) {
+                    return b.err(
+                        span(m),
+                        &format!("{field}.methods"),
+                        "methods are 1, 2 and 3",
+                        Some("1, 2, 3".into()),
+                    );
+                }
+                methods.push(*m.get_ref() as u8);
+            }
+            for sname in &nf.scenes {
+                if !scenes.iter().any(|s| &s.name == sname) {
+                    return b.err(
+                        span(n),
+                        &format!("{field}.scenes"),
+                        format!("scene `{sname}` is not in the experiment's selection"),
+                        None,
+                    );
+                }
+            }
+            stability.push(StabilityNote {
+                scenes: nf.scenes.clone(),
+                profiles,
+                methods,
+                configs: nf.configs.clone(),
+                kind: kind.clone(),
+                behaviour: nf.behaviour.clone(),
+                verified: nf.verified,
+            });
         }
         Ok(Experiment {
             name,
@@ -541,6 +773,7 @@ impl Experiment {
             max_samples_per_ray,
             scenes,
             configs,
+            stability,
         })
     }
 

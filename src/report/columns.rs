@@ -322,6 +322,29 @@ pub const TRIALS: &[Column] = &[
     col("draws", Always, "count", "uniform numbers drawn"),
 ];
 
+/// stability.csv: the stability suite's verdict per cell.
+pub const STABILITY: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("scene", Always, "", "scene name"),
+    col("config", Always, "", "configuration label"),
+    col("profile", Always, "", "behaviour profile"),
+    col("method", Always, "", "sampling method; empty when rejected"),
+    col("status", Always, "", "ok or rejected"),
+    col("trials", Always, "count", "trials run"),
+    col("nonfinite", Always, "count", "trials with a non-finite radiance or transmittance"),
+    col("negative", Always, "count", "trials with a negative radiance channel"),
+    col("transmittance_out", Always, "count", "trials with a transmittance channel outside [0, 1]"),
+    col("budget_hit", Always, "count", "trials cut short by the experiment's max_samples_per_ray"),
+    col("rel_rmse", Always, "1", "mean over channels of rmse/truth (finite trials)"),
+    col("rel_bias", Always, "1", "mean over channels of |bias|/truth"),
+    col("samples_mean", Always, "samples/ray", "view-ray media samples per ray"),
+    col("samples_max", Always, "samples/ray", "largest"),
+    col("issues", Always, "", "what went wrong, ';'-separated: nonfinite, negative, transmittance, va-nonfinite (the stop rule saw a non-finite variance), large-error (rel_rmse > 0.5)"),
+    col("verdict", Always, "", "ok (no issue), faithful (POV-Ray does the same: a pov-defect note applies), method-limit (the method cannot do better: a method-limit note applies), harness-defect (an issue no note explains)"),
+    col("behaviour", Always, "", "the note: what POV-Ray, or the method, does there"),
+    col("verified", Always, "", "yes when a real POV-Ray render showed it, no when it comes from the spec"),
+];
+
 /// The files and their columns, in the order docs/columns.md lists them.
 pub const FILES: &[(&str, &[Column], &str)] = &[
     (
@@ -348,6 +371,11 @@ pub const FILES: &[(&str, &[Column], &str)] = &[
         "trials.csv",
         TRIALS,
         "with --raw only: one row per trial; deterministic",
+    ),
+    (
+        "stability.csv",
+        STABILITY,
+        "only for experiments with [[stability]] notes (experiments/stiff.toml): one row per cell; deterministic",
     ),
 ];
 

@@ -22,6 +22,7 @@ pub const TRIAL_ERRORS: &str = "trial-errors.csv";
 pub const TRIALS: &str = "trials.csv";
 pub const COVERAGE: &str = "coverage.csv";
 pub const MANIFEST: &str = "manifest.json";
+pub const STABILITY: &str = "stability.csv";
 
 impl RunLayout {
     /// The layout for `target`, with a staging directory named after this

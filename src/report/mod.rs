@@ -5,4 +5,5 @@ pub mod columns;
 pub mod layout;
 pub mod manifest;
 pub mod number;
+pub mod stability;
 pub mod tables;

@@ -176,6 +176,8 @@ pub struct Counters {
     /// 1 when the harness's sample budget cut refinement or extra samples
     /// short (see [`Plan::with_sample_budget`]).
     pub budget_hit: u32,
+    /// Stop events whose variance Va was not finite (overflowed sums).
+    pub va_nonfinite: u32,
 }
 
 impl Counters {

@@ -74,6 +74,39 @@ impl MediaSettings {
         }
     }
 
+    /// Checks the keywords that are set against the conditions every
+    /// POV-Ray version imposes (confidence against the widest range,
+    /// [0, 1)); profile-specific limits are checked when a plan is built.
+    pub fn check_universal(&self) -> Result<(), ParamError> {
+        if let Some(v) = self.intervals.filter(|&v| v < 1) {
+            return Err(ParamError::Intervals { value: v });
+        }
+        if let Some(v) = self.samples_min.filter(|&v| v < 1) {
+            return Err(ParamError::SamplesMin { value: v });
+        }
+        if let (Some(min), Some(max)) = (self.samples_min, self.samples_max) {
+            if max < min {
+                return Err(ParamError::SamplesMax { min, max });
+            }
+        }
+        if let Some(v) = self.method.filter(|v| !(1..=3).contains(v)) {
+            return Err(ParamError::Method { value: v });
+        }
+        if let Some(v) = self.aa_level.filter(|&v| v < 1) {
+            return Err(ParamError::AaLevel { value: v });
+        }
+        if let Some(v) = self.aa_threshold.filter(|&v| v <= 0.0) {
+            return Err(ParamError::AaThreshold { value: v });
+        }
+        if let Some(v) = self.confidence.filter(|v| !(0.0..1.0).contains(v)) {
+            return Err(ParamError::Confidence {
+                value: v,
+                range: ConfidenceRange::ZeroAllowed,
+            });
+        }
+        Ok(())
+    }
+
     /// True when no keyword is set.
     pub fn is_empty(&self) -> bool {
         *self == MediaSettings::default()

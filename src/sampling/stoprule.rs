@@ -52,7 +52,9 @@ impl StopRule {
         }
         let t = self.thresholds[(n - 1) as usize];
         match self.test {
-            StopTest::SignedAny => va.0.iter().all(|&c| c.to_f64() < t),
+            // POV-Ray keeps sampling while Va >= threshold on some channel;
+            // a NaN Va (overflowed sums) therefore stops it.
+            StopTest::SignedAny => !va.0.iter().any(|&c| c.to_f64() >= t),
             // 3.8's IsNearZero takes the threshold as a colour channel.
             StopTest::AbsAll => {
                 let t = T::from_f64(t);

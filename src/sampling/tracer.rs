@@ -389,6 +389,9 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
         if ev.capped {
             self.c.capped += 1;
         }
+        if ev.va.iter().any(|v| !v.is_finite()) {
+            self.c.va_nonfinite += 1;
+        }
         self.buf.stop_events.push(ev);
     }
 }

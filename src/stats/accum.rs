@@ -36,6 +36,14 @@ pub struct CellAccumulator {
     /// Stop events, and those that ended at the cap.
     pub stop_events: u64,
     pub capped: u64,
+    /// Trials with a negative radiance channel.
+    pub negative: u64,
+    /// Trials with a transmittance channel outside [0, 1].
+    pub transmittance_out: u64,
+    /// Trials cut short by the harness's sample budget.
+    pub budget_hit: u64,
+    /// Stop events with a non-finite Va.
+    pub va_nonfinite: u64,
 }
 
 impl CellAccumulator {
@@ -54,6 +62,14 @@ impl CellAccumulator {
         self.intervals += c.intervals as u64;
         self.stop_events += c.stop_events as u64;
         self.capped += c.capped as u64;
+        self.budget_hit += c.budget_hit as u64;
+        self.va_nonfinite += c.va_nonfinite as u64;
+        if e.radiance.iter().any(|&x| x < 0.0) {
+            self.negative += 1;
+        }
+        if e.transmittance.iter().any(|&t| !(0.0..=1.0).contains(&t)) {
+            self.transmittance_out += 1;
+        }
         if !e.is_finite() {
             self.nonfinite += 1;
             return [f64::NAN; 3];
