@@ -25,6 +25,7 @@ pub const STOPRULE: &str = "stoprule.csv";
 pub const COMPARE: &str = "compare.csv";
 pub const COMPARE_MD: &str = "compare.md";
 pub const MANIFEST: &str = "manifest.json";
+pub const STABILITY: &str = "stability.csv";
 pub const REPORT_HTML: &str = "report.html";
 pub const REPORT_MD: &str = "report.md";
 /// The charts' subdirectory (every chart as NAME.svg and NAME.png).

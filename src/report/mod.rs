@@ -16,4 +16,5 @@ pub mod manifest;
 pub mod markdown;
 pub mod number;
 pub mod page;
+pub mod stability;
 pub mod tables;
