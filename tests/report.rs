@@ -182,6 +182,9 @@ fn report_html_is_self_contained_and_has_every_section() {
             assert!(dir.join(target).exists(), "broken link {target}");
         }
     }
+    assert!(
+        html.contains("Stability verdicts (stability.csv): 1 harness-defect, 1 faithful, 1 ok.")
+    );
     // The compare rows: counts and the regressed and improved cells.
     assert!(html.contains("stepbox/corr-m1-samples/16"));
     assert!(html.contains("spot8/corr-m3-aa_level/3"));

@@ -53,6 +53,8 @@ pub struct Results {
     pub stoprule: Option<Vec<StopRuleRow>>,
     /// compare.csv, when present.
     pub compare: Option<Vec<CompareRow>>,
+    /// stability.csv (stability suites), when present.
+    pub stability: Option<Vec<StabilityRow>>,
 }
 
 /// A cell's status in summary.csv.
@@ -252,6 +254,20 @@ pub struct StopRuleRow {
     pub wilson_hi: Option<f64>,
     /// Mean samples spent.
     pub samples_mean: Option<f64>,
+}
+
+/// One stability.csv row (a stability suite's verdict on a cell).
+#[derive(Clone, Debug, PartialEq)]
+pub struct StabilityRow {
+    /// scene/label.
+    pub cell: String,
+    /// What went wrong: nonfinite, negative, transmittance, va-nonfinite,
+    /// large-error.
+    pub issues: Vec<String>,
+    /// ok, faithful, method-limit or harness-defect.
+    pub verdict: String,
+    /// The note that explains it, if any.
+    pub behaviour: String,
 }
 
 /// One compare.csv row (issue 8's `mediabench compare`).
@@ -496,6 +512,9 @@ pub fn load(dir: &Path) -> Result<Results, BadInput> {
         compare: optional(layout::COMPARE)
             .map(|p| load_compare(&p))
             .transpose()?,
+        stability: optional(layout::STABILITY)
+            .map(|p| load_stability(&p))
+            .transpose()?,
     })
 }
 
@@ -686,6 +705,26 @@ fn load_stoprule(path: &Path) -> Result<Vec<StopRuleRow>, BadInput> {
             wilson_lo: r.f64("wilson_lo")?,
             wilson_hi: r.f64("wilson_hi")?,
             samples_mean: r.f64("samples_mean")?,
+        });
+        Ok(())
+    })?;
+    Ok(out)
+}
+
+fn load_stability(path: &Path) -> Result<Vec<StabilityRow>, BadInput> {
+    let mut t = Table::open(path, &["cell", "issues", "verdict"])?;
+    let mut out = Vec::new();
+    t.each(|r| {
+        out.push(StabilityRow {
+            cell: r.req("cell")?,
+            issues: r
+                .text("issues")
+                .split(';')
+                .filter(|s| !s.is_empty())
+                .map(str::to_string)
+                .collect(),
+            verdict: r.text("verdict").to_string(),
+            behaviour: r.text("behaviour").to_string(),
         });
         Ok(())
     })?;

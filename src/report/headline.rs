@@ -84,6 +84,41 @@ pub struct Headline {
     pub nonfinite: NonFinite,
     /// The comparison with a baseline, when compare.csv is present.
     pub comparison: Option<Comparison>,
+    /// stability.csv's verdicts, when present.
+    pub stability: Option<Verdicts>,
+}
+
+/// stability.csv's verdict counts and its harness defects.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Verdicts {
+    /// (verdict, cells) in first-seen order.
+    pub counts: Vec<(String, usize)>,
+    /// Cells whose verdict is harness-defect, with their issues.
+    pub defects: Vec<(String, String)>,
+}
+
+/// The verdicts of stability.csv, when present.
+pub fn verdicts(r: &Results) -> Option<Verdicts> {
+    let rows = r.stability.as_ref()?;
+    let kinds = super::data::unique(
+        rows.iter()
+            .filter(|x| !x.verdict.is_empty())
+            .map(|x| x.verdict.clone()),
+    );
+    Some(Verdicts {
+        counts: kinds
+            .into_iter()
+            .map(|k| {
+                let n = rows.iter().filter(|x| x.verdict == k).count();
+                (k, n)
+            })
+            .collect(),
+        defects: rows
+            .iter()
+            .filter(|x| x.verdict == "harness-defect")
+            .map(|x| (x.cell.clone(), x.issues.join(";")))
+            .collect(),
+    })
 }
 
 fn median(mut v: Vec<f64>) -> Option<f64> {
@@ -267,12 +302,13 @@ pub fn headline(r: &Results, n: usize) -> Headline {
             .filter(|c| {
                 c.ran()
                     && c.rel_rmse
-                        .is_some_and(|e| e >= super::charts::stability::LARGE_ERROR)
+                        .is_some_and(|e| e > super::charts::stability::LARGE_ERROR)
             })
             .count(),
         best: best_per_group(r),
         largest: largest(r, n),
         nonfinite: nonfinite(r),
         comparison: comparison(r),
+        stability: verdicts(r),
     }
 }

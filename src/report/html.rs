@@ -142,9 +142,9 @@ fn headline(out: &mut String, h: &Headline) {
                         .map(|(cfg, e)| {
                             (
                                 format!(
-                                    "<code>{}</code> ({}× less efficient)",
+                                    "<code>{}</code> ({} efficient)",
                                     esc(cfg),
-                                    sig(b.efficiency / e, 3)
+                                    super::markdown::ratio_text(b.efficiency / e)
                                 ),
                                 false,
                             )
@@ -227,12 +227,29 @@ fn headline(out: &mut String, h: &Headline) {
     }
     let _ = writeln!(
         out,
-        "<p>{} of {} cells have a relative RMSE of at least {}; {} rejected or failed.</p>",
+        "<p>{} of {} cells have a relative RMSE above {}; {} rejected or failed.</p>",
         h.large_errors,
         h.cells,
         sig(super::charts::stability::LARGE_ERROR, 2),
         h.rejected
     );
+}
+
+fn verdicts(out: &mut String, v: &super::headline::Verdicts) {
+    let counts: Vec<String> = v.counts.iter().map(|(k, n)| format!("{n} {k}")).collect();
+    let _ = writeln!(
+        out,
+        "<p>Stability verdicts (stability.csv): {}.</p>",
+        esc(&counts.join(", "))
+    );
+    if !v.defects.is_empty() {
+        let rows: Vec<Vec<(String, bool)>> = v
+            .defects
+            .iter()
+            .map(|(cell, issues)| vec![c(cell), t(issues)])
+            .collect();
+        table(out, &["harness defect", "issues"], &rows);
+    }
 }
 
 fn comparison(out: &mut String, cmp: &Comparison) {
@@ -351,6 +368,7 @@ fn files(out: &mut String, r: &Results) {
         (layout::TRIAL_ERRORS, "one row per trial"),
         (layout::TRIALS, "every trial's estimate (--raw)"),
         (layout::COVERAGE, "stop-rule coverage"),
+        (layout::STABILITY, "stability verdicts"),
         (layout::STOPRULE, "stop-rule isolation study"),
         (layout::COMPARE, "comparison with a baseline"),
         (layout::COMPARE_MD, "comparison summary"),
@@ -407,6 +425,9 @@ pub fn page(r: &Results, h: &Headline, charts: &[Chart], notes: &[String]) -> St
         "<a href=\"#charts\">Charts</a><a href=\"#manifest\">Manifest</a><a href=\"#files\">Files</a></nav>\n",
     );
     headline(&mut out, h);
+    if let Some(v) = &h.stability {
+        verdicts(&mut out, v);
+    }
     if let Some(cmp) = &h.comparison {
         comparison(&mut out, cmp);
     }

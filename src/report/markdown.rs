@@ -10,6 +10,15 @@ use std::fmt::Write;
 /// report.md lists.
 pub const ROWS: usize = 5;
 
+/// How much less efficient a runner-up is: `2.5× less`, or `within 1%`.
+pub fn ratio_text(r: f64) -> String {
+    if r < 1.01 {
+        "within 1%".into()
+    } else {
+        format!("{}× less", sig(r, 3))
+    }
+}
+
 /// `n thing` or `n things`.
 pub fn plural(n: usize, thing: &str) -> String {
     if n == 1 {
@@ -111,7 +120,7 @@ pub fn markdown(r: &Results, h: &Headline) -> String {
             let runner = b
                 .runner_up
                 .as_ref()
-                .map(|(c, e)| format!("`{}` ({}× less)", md(c), sig(b.efficiency / e, 3)))
+                .map(|(c, e)| format!("`{}` ({})", md(c), ratio_text(b.efficiency / e)))
                 .unwrap_or_else(|| "–".into());
             let _ = writeln!(
                 out,
@@ -163,12 +172,30 @@ pub fn markdown(r: &Results, h: &Headline) -> String {
     }
     let _ = writeln!(
         out,
-        "\n{} of {} cells have a relative RMSE of at least {}; {} rejected.",
+        "\n{} of {} cells have a relative RMSE above {}; {} rejected.",
         h.large_errors,
         h.cells,
         sig(super::charts::stability::LARGE_ERROR, 2),
         h.rejected
     );
+    if let Some(v) = &h.stability {
+        let counts: Vec<String> = v.counts.iter().map(|(k, n)| format!("{n} {k}")).collect();
+        let _ = writeln!(out, "\n**Stability verdicts:** {}.", counts.join(", "));
+        if !v.defects.is_empty() {
+            let list: Vec<String> = v
+                .defects
+                .iter()
+                .take(ROWS)
+                .map(|(c, i)| format!("`{}` ({i})", md(c)))
+                .collect();
+            let _ = writeln!(
+                out,
+                "Harness defects: {}{}.",
+                list.join(", "),
+                if v.defects.len() > ROWS { ", …" } else { "" }
+            );
+        }
+    }
     if let Some(c) = &h.comparison {
         comparison(&mut out, c);
     }

@@ -18,6 +18,11 @@ use plotters::style::text_anchor::{HPos, VPos};
 /// Half-width of the linear part of the bias axis.
 pub const LINEAR: f64 = 1e-3;
 
+/// The widest the bias axis goes: a relative bias beyond ±this (a
+/// numerical blow-up rather than a bias) is drawn at the axis end as an
+/// outward-pointing triangle.
+pub const LIMIT: f64 = 100.0;
+
 /// One scene's value in a row.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mark {
@@ -52,6 +57,15 @@ pub struct Bias {
 /// The symmetric-log transform of the bias axis.
 pub fn symlog(v: f64) -> f64 {
     v.signum() * (1.0 + v.abs() / LINEAR).log10()
+}
+
+/// `t` within ±`ext` (NaN to 0).
+fn clamp(t: f64, ext: f64) -> f64 {
+    if t.is_nan() {
+        0.0
+    } else {
+        t.clamp(-ext, ext)
+    }
 }
 
 /// The inverse of [`symlog`].
@@ -121,7 +135,8 @@ impl Bias {
             .flat_map(|p| p.rows.iter().flatten())
             .map(|k| k.bias.abs() + k.ci)
             .filter(|v| v.is_finite())
-            .fold(10.0 * LINEAR, f64::max);
+            .fold(10.0 * LINEAR, f64::max)
+            .min(LIMIT);
         symlog(10f64.powf(m.log10().ceil()))
     }
 }
@@ -245,8 +260,8 @@ impl Bias {
             for k in marks {
                 let y = y0 + spread * ((k.scene as f64 + 0.5) / m - 0.5);
                 let c = style::color(k.scene);
-                let lo = symlog(k.bias - k.ci).max(-ext);
-                let hi = symlog(k.bias + k.ci).min(ext);
+                let lo = clamp(symlog(k.bias - k.ci), ext);
+                let hi = clamp(symlog(k.bias + k.ci), ext);
                 let (a, b) = (chart.backend_coord(&(lo, y)), chart.backend_coord(&(hi, y)));
                 root.draw(&PathElement::new(vec![a, b], c.stroke_width(2)))?;
                 for e in [a, b] {
@@ -255,7 +270,21 @@ impl Bias {
                         c.stroke_width(2),
                     ))?;
                 }
-                let at = chart.backend_coord(&(symlog(k.bias).clamp(-ext, ext), y));
+                let t = symlog(k.bias);
+                let at = chart.backend_coord(&(clamp(t, ext), y));
+                if t.abs() > ext {
+                    // Beyond the axis: a triangle pointing off it.
+                    let d = if t > 0.0 { 1 } else { -1 };
+                    root.draw(&Polygon::new(
+                        vec![
+                            (at.0 + 8 * d, at.1),
+                            (at.0 - 2 * d, at.1 - 7),
+                            (at.0 - 2 * d, at.1 + 7),
+                        ],
+                        c.filled(),
+                    ))?;
+                    continue;
+                }
                 let significant = k.bias.abs() > k.ci;
                 style::marker(root, at, style::Shape::of(k.scene), 5, c, significant)?;
             }
@@ -310,8 +339,9 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
             "Each marker is one scene under one configuration: the relative bias of its worst channel (the \
              one with the largest |bias|/truth), with the 95% interval t(0.975, n−1)·std/√n over that \
              channel's truth. Filled: the interval excludes 0; hollow: it includes 0. The axis is linear \
-             within ±{} and logarithmic beyond.",
-            style::tick_label(LINEAR)
+             within ±{} and logarithmic beyond; a triangle at its end is a bias beyond ±{}.",
+            style::tick_label(LINEAR),
+            style::tick_label(LIMIT)
         ),
         &fig,
     )?])

@@ -26,9 +26,11 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
             format!(
                 "Relative RMSE (mean over channels) against the mean view-ray media samples per ray, both \
                  log scale; one line per configuration across its sweep, Pareto frontier ringed on the grey \
-                 band. Errors below {} (rounding) are drawn at {}.",
+                 band. Errors below {} (rounding) are drawn at {}, errors above {} (blow-ups) at {}.",
                 tradeoff::FLOOR,
-                tradeoff::FLOOR
+                tradeoff::FLOOR,
+                tradeoff::CEILING,
+                tradeoff::CEILING
             ),
             &fig,
         )

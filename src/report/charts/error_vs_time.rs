@@ -30,8 +30,8 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
                      which a preempted batch does not move), both log scale; \
                      one line per configuration across its sweep. Ringed points on the grey band form the \
                      Pareto frontier: no other configuration is both faster and more accurate on that scene. \
-                     Errors below {} (rounding) are drawn at {}.",
-                    tradeoff::FLOOR, tradeoff::FLOOR
+                     Errors below {} (rounding) are drawn at {}, errors above {} (blow-ups) at {}.",
+                    tradeoff::FLOOR, tradeoff::FLOOR, tradeoff::CEILING, tradeoff::CEILING
                 ),
                 &fig,
             )

@@ -1,7 +1,13 @@
 //! Stability: a grid of scenes (rows, by scene group) × configurations
 //! (columns), each cell coloured by what happened: ok, a large error
-//! (relative RMSE at least [`LARGE_ERROR`]), non-finite estimates, or
-//! rejected by the profile.
+//! (relative RMSE above [`LARGE_ERROR`], the threshold of stability.csv),
+//! non-finite estimates, or rejected by the profile.
+//!
+//! When the directory has a stability.csv (a stability suite), its issues
+//! add a state (negative radiance, transmittance outside [0, 1], or a
+//! non-finite stop-rule variance) and its verdicts mark the cells: F where
+//! POV-Ray does the same (faithful), M where the method cannot do better
+//! (method-limit), ! where no note explains the issue (harness-defect).
 
 use super::style::{self, LegendEntry, TICK};
 use super::{render, Chart, DrawError, Figure};
@@ -11,18 +17,21 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, VPos};
 use plotters::style::FontTransform;
 
-/// A relative RMSE from which a cell counts as a large error: the typical
-/// estimate is off by as much as the value itself.
-pub const LARGE_ERROR: f64 = 1.0;
+/// The relative RMSE above which a cell counts as a large error; the
+/// same threshold as stability.csv's `large-error` issue.
+pub const LARGE_ERROR: f64 = crate::report::stability::LARGE_ERROR;
 
 /// What happened in one cell.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum State {
-    /// Finite estimates, relative RMSE below [`LARGE_ERROR`] (or no
+    /// Finite estimates, relative RMSE at most [`LARGE_ERROR`] (or no
     /// relative error, where the truth is 0).
     Ok,
-    /// Relative RMSE at least [`LARGE_ERROR`].
+    /// Relative RMSE above [`LARGE_ERROR`].
     LargeError,
+    /// Negative radiance, transmittance outside [0, 1] or a non-finite
+    /// stop-rule variance (from stability.csv).
+    Invalid,
     /// Some trials gave a non-finite estimate.
     NonFinite,
     /// Rejected by the profile, or failed.
@@ -36,6 +45,7 @@ impl State {
         match self {
             State::Ok => RGBColor(166, 219, 160),
             State::LargeError => RGBColor(253, 174, 97),
+            State::Invalid => RGBColor(194, 165, 207),
             State::NonFinite => RGBColor(215, 25, 28),
             State::Rejected => RGBColor(189, 189, 189),
             State::Absent => RGBColor(255, 255, 255),
@@ -46,9 +56,10 @@ impl State {
         match self {
             State::Ok => "ok".into(),
             State::LargeError => format!(
-                "large error (relative RMSE ≥ {})",
+                "large error (relative RMSE > {})",
                 style::tick_label(LARGE_ERROR)
             ),
+            State::Invalid => "negative, transmittance or stop-rule variance".into(),
             State::NonFinite => "non-finite estimates".into(),
             State::Rejected => "rejected or failed".into(),
             State::Absent => "not run".into(),
@@ -66,6 +77,46 @@ pub struct Stability {
     /// States, one row per scene (groups flattened), one entry per
     /// configuration.
     pub states: Vec<Vec<State>>,
+    /// stability.csv's verdict marks, like `states` (empty without it).
+    pub marks: Vec<Vec<Option<Mark>>>,
+}
+
+/// A stability.csv verdict other than ok.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Mark {
+    /// POV-Ray does the same.
+    Faithful,
+    /// The method cannot do better.
+    MethodLimit,
+    /// No note explains the issue.
+    HarnessDefect,
+}
+
+impl Mark {
+    fn of(verdict: &str) -> Option<Mark> {
+        match verdict {
+            "faithful" => Some(Mark::Faithful),
+            "method-limit" => Some(Mark::MethodLimit),
+            "harness-defect" => Some(Mark::HarnessDefect),
+            _ => None,
+        }
+    }
+
+    fn text(self) -> &'static str {
+        match self {
+            Mark::Faithful => "F",
+            Mark::MethodLimit => "M",
+            Mark::HarnessDefect => "!",
+        }
+    }
+
+    fn label(self) -> &'static str {
+        match self {
+            Mark::Faithful => "POV-Ray does the same (faithful)",
+            Mark::MethodLimit => "the method cannot do better (method-limit)",
+            Mark::HarnessDefect => "no note explains it (harness-defect)",
+        }
+    }
 }
 
 const CW: u32 = 30;
@@ -79,21 +130,43 @@ impl Stability {
     }
 
     fn entries(&self) -> Vec<LegendEntry> {
-        [
+        let mut states = vec![
             State::Ok,
             State::LargeError,
             State::NonFinite,
             State::Rejected,
-        ]
-        .into_iter()
-        .map(|s| LegendEntry {
-            label: format!("{} ({})", s.label(), self.count(s)),
-            color: s.color(),
-            shape: Some(style::Shape::Square),
-            line: false,
-            filled: true,
-        })
-        .collect()
+        ];
+        if !self.marks.is_empty() {
+            states.insert(2, State::Invalid);
+        }
+        let mut v: Vec<LegendEntry> = states
+            .into_iter()
+            .map(|s| LegendEntry {
+                label: format!("{} ({})", s.label(), self.count(s)),
+                color: s.color(),
+                shape: Some(style::Shape::Square),
+                line: false,
+                filled: true,
+            })
+            .collect();
+        for m in [Mark::Faithful, Mark::MethodLimit, Mark::HarnessDefect] {
+            let n = self
+                .marks
+                .iter()
+                .flatten()
+                .filter(|x| **x == Some(m))
+                .count();
+            if n > 0 {
+                v.push(LegendEntry {
+                    label: format!("{}: {} ({n})", m.text(), m.label()),
+                    color: WHITE,
+                    shape: None,
+                    line: false,
+                    filled: false,
+                });
+            }
+        }
+        v
     }
 
     fn group_w(&self) -> u32 {
@@ -173,6 +246,7 @@ impl Figure for Stability {
         }
         let scene_style = style::text_at(TICK, HPos::Right, VPos::Center);
         let group_style = style::text_at(TICK, HPos::Left, VPos::Center);
+        let mark_style = style::text_at(TICK, HPos::Center, VPos::Center);
         let mut row = 0usize;
         for (g, scenes) in &self.groups {
             let top = y0 + row as i32 * CH as i32;
@@ -191,6 +265,19 @@ impl Figure for Stability {
                         [(x + 1, y + 1), (x + CW as i32 - 1, y + CH as i32 - 1)],
                         st.color().filled(),
                     ))?;
+                    if let Some(Some(m)) = self.marks.get(row).and_then(|r| r.get(j)) {
+                        if *m == Mark::HarnessDefect {
+                            root.draw(&Rectangle::new(
+                                [(x + 2, y + 2), (x + CW as i32 - 2, y + CH as i32 - 2)],
+                                BLACK.stroke_width(2),
+                            ))?;
+                        }
+                        root.draw_text(
+                            m.text(),
+                            &mark_style,
+                            (x + CW as i32 / 2, y + CH as i32 / 2),
+                        )?;
+                    }
                 }
                 row += 1;
             }
@@ -209,7 +296,14 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
     }
     let groups = r.groups();
     let configs = r.configs();
+    let verdicts: std::collections::HashMap<&str, &crate::report::data::StabilityRow> = r
+        .stability
+        .iter()
+        .flatten()
+        .map(|s| (s.cell.as_str(), s))
+        .collect();
     let mut states = Vec::new();
+    let mut marks = Vec::new();
     for (_, scenes) in &groups {
         for s in scenes {
             states.push(
@@ -220,12 +314,22 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
                         else {
                             return State::Absent;
                         };
+                        let issues = verdicts.get(c.cell.as_str()).map(|v| &v.issues);
+                        let has = |i: &str| issues.is_some_and(|v| v.iter().any(|x| x == i));
                         match c.status {
+                            Status::Ok if has("nonfinite") => State::NonFinite,
+                            Status::Ok
+                                if has("negative")
+                                    || has("transmittance")
+                                    || has("va-nonfinite") =>
+                            {
+                                State::Invalid
+                            }
                             Status::Ok if c.nonfinite > 0 => State::NonFinite,
                             Status::Ok if c.rel_rmse.is_some_and(|e| !e.is_finite()) => {
                                 State::NonFinite
                             }
-                            Status::Ok if c.rel_rmse.is_some_and(|e| e >= LARGE_ERROR) => {
+                            Status::Ok if c.rel_rmse.is_some_and(|e| e > LARGE_ERROR) => {
                                 State::LargeError
                             }
                             Status::Ok => State::Ok,
@@ -234,20 +338,35 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
                     })
                     .collect(),
             );
+            if !verdicts.is_empty() {
+                marks.push(
+                    configs
+                        .iter()
+                        .map(|cfg| {
+                            let c = r.cells.iter().find(|c| &c.scene == s && &c.config == cfg)?;
+                            Mark::of(&verdicts.get(c.cell.as_str())?.verdict)
+                        })
+                        .collect(),
+                );
+            }
         }
     }
     let fig = Stability {
         groups,
         configs,
         states,
+        marks,
     };
     Ok(vec![render(
         "stability",
         "Stability grid",
         format!(
             "Every cell of the experiment: green is ok, orange a large error (relative RMSE of one ray's \
-             estimate at least {}), red non-finite estimates in some trial, grey rejected by the profile \
-             (or failed). Rows are scenes by scene group; columns are configurations.",
+             estimate above {}, stability.csv's threshold), red non-finite estimates in some trial, grey \
+             rejected by the profile (or failed). With a stability.csv, purple marks negative radiance, \
+             transmittance outside [0, 1] or a non-finite stop-rule variance, and letters its verdicts: \
+             F faithful to POV-Ray, M a limit of the method, ! a harness defect (framed). Rows are scenes \
+             by scene group; columns are configurations.",
             style::tick_label(LARGE_ERROR)
         ),
         &fig,

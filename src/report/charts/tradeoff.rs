@@ -18,6 +18,9 @@ use std::collections::BTreeMap;
 /// this value so that the axis keeps the sampling errors readable.
 pub const FLOOR: f64 = 1e-9;
 
+/// Errors above this are numerical blow-ups; they are drawn at this value.
+pub const CEILING: f64 = 1e3;
+
 /// One configuration's points in a panel.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Series {
@@ -188,6 +191,20 @@ impl Tradeoff {
                 (at.0 - 6, at.1 - 4),
             )?;
         }
+        if fold(f64::max, 0.0, |p| p.1) >= CEILING {
+            chart.draw_series(DashedLineSeries::new(
+                vec![(x_lo, CEILING), (x_hi, CEILING)],
+                8,
+                6,
+                RGBColor(150, 150, 150).stroke_width(1),
+            ))?;
+            let at = chart.backend_coord(&(x_hi, CEILING));
+            root.draw_text(
+                &format!("blow-up: above {}", style::tick_label(CEILING)),
+                &style::text_at(TICK, HPos::Right, VPos::Top).color(&RGBColor(110, 110, 110)),
+                (at.0 - 6, at.1 + 4),
+            )?;
+        }
         let frontier = p.frontier();
         chart.draw_series(LineSeries::new(
             frontier.iter().copied(),
@@ -271,10 +288,11 @@ pub fn figures(
                     continue;
                 }
                 let order = c.sweep.as_ref().and_then(|s| s.order()).unwrap_or(0.0);
-                series
-                    .entry(index[key(c).as_str()])
-                    .or_default()
-                    .push((order, x, y.max(FLOOR)));
+                series.entry(index[key(c).as_str()]).or_default().push((
+                    order,
+                    x,
+                    y.clamp(FLOOR, CEILING),
+                ));
             }
             if series.is_empty() {
                 continue;
