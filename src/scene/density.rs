@@ -140,6 +140,10 @@ impl Density {
     }
 }
 
+/// The largest value a harness pattern returns (linear and exponential
+/// saturate there), so that densities stay within the harness's limits.
+pub const HARNESS_MAX: f64 = 1e30;
+
 /// POV-Ray's grey default colour map: values at or above 1 give white,
 /// values at or below 0 give black, and values between interpolate.
 #[inline(always)]
@@ -184,8 +188,10 @@ impl Pattern {
                 axis,
                 offset,
                 slope,
-            } => (offset + slope * q.dot(*axis)).max(0.0),
-            Pattern::Exponential { axis, height } => (-q.dot(*axis) / height).exp(),
+            } => (offset + slope * q.dot(*axis)).clamp(0.0, HARNESS_MAX),
+            Pattern::Exponential { axis, height } => {
+                (-q.dot(*axis) / height).exp().min(HARNESS_MAX)
+            }
             Pattern::Gaussian { width } => (-q.dot(q) / (2.0 * width * width)).exp(),
             Pattern::Bands { axis, frequency } => {
                 0.5 * (1.0 + (std::f64::consts::TAU * frequency * q.dot(*axis)).sin())

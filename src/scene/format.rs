@@ -243,6 +243,11 @@ pub const PATTERNS: &[(&str, &[&str])] = &[
 ];
 
 const SHAPES: &str = "box, sphere, atmosphere";
+
+/// The harness's limit on every number in a scene file. With colours,
+/// densities and lengths at most 1e30, no product the double-precision
+/// sampler forms can overflow (docs/numerics.md).
+pub const LIMIT: f64 = 1e30;
 const LIGHT_TYPES: &str = "point, spot, cylinder";
 
 /// Builds scene values, reporting problems against the source.
@@ -269,14 +274,14 @@ impl Builder<'_> {
 
     fn finite(&self, v: &Spanned<f64>, field: &str) -> Res<f64> {
         let x = *v.get_ref();
-        if x.is_finite() {
+        if x.is_finite() && x.abs() <= LIMIT {
             Ok(x)
         } else {
             self.err(
                 span(v),
                 field,
-                format!("{x} is not a finite number"),
-                Some("a finite number"),
+                format!("{x} is not a finite number of magnitude at most 1e30"),
+                Some("a number from -1e30 to 1e30"),
             )
         }
     }
@@ -297,22 +302,27 @@ impl Builder<'_> {
 
     fn vec3(&self, v: &Spanned<[f64; 3]>, field: &str) -> Res<Vec3> {
         let a = *v.get_ref();
-        if a.iter().all(|x| x.is_finite()) {
+        if a.iter().all(|x| x.is_finite() && x.abs() <= LIMIT) {
             Ok(Vec3::from(a))
         } else {
             self.err(
                 span(v),
                 field,
-                "every component must be finite",
-                Some("[x, y, z] of finite numbers"),
+                "every component must be a finite number of magnitude at most 1e30",
+                Some("[x, y, z] of numbers from -1e30 to 1e30"),
             )
         }
     }
 
     fn color(&self, v: &Spanned<ColorValue>, field: &str, nonnegative: bool) -> Res<Rgb<f64>> {
         let c = v.get_ref().0;
-        if !c.is_finite() {
-            return self.err(span(v), field, "every channel must be finite", None);
+        if !c.is_finite() || c.0.iter().any(|x| x.abs() > LIMIT) {
+            return self.err(
+                span(v),
+                field,
+                "every channel must be a finite number of magnitude at most 1e30",
+                Some("numbers from 0 to 1e30"),
+            );
         }
         if nonnegative && c.0.iter().any(|&x| x < 0.0) {
             return self.err(

@@ -147,6 +147,11 @@ impl PreparedLight {
     /// `Attenuate_Light`). Not yet multiplied by the light's colour.
     #[inline]
     pub fn attenuation(&self, p: Vec3, ray: &LightRay) -> f64 {
+        // A sample exactly at the light has no direction to it: no light
+        // (POV-Ray would divide by zero here).
+        if ray.distance.is_nan() || ray.distance <= 0.0 || !ray.direction.is_finite() {
+            return 0.0;
+        }
         let mut att = 1.0;
         match self.light.kind {
             LightKind::Point => {}
