@@ -52,6 +52,8 @@ pub enum DriverError {
     },
     #[error("reference of scene {scene}: {message}")]
     Reference { scene: String, message: String },
+    #[error("stop-rule study: {message}")]
+    Study { message: String },
 }
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> DriverError + '_ {
@@ -118,8 +120,18 @@ pub fn run(
         let t = Instant::now();
         let mut sink = tables::TrialFiles::create(&layout.staging, &plan.columns, opts.raw)
             .map_err(io_err(&layout.staging))?;
+        // Per-interval truths of the stop events: once per cell, in the
+        // parallel phase, outside the timed batches.
+        let moments = crate::reference::Settings::default();
         let inputs = |cell: &CellPlan| CellInputs {
             truth: truth_of(cell).map(|t| t.rgb).unwrap_or([f64::NAN; 3]),
+            coverage: cell.plan().and_then(|p| {
+                crate::coverage::CellTruth::for_cell(
+                    &plan.experiment.scenes[cell.scene],
+                    p,
+                    &moments,
+                )
+            }),
         };
         let results = runner::run(
             &plan,
@@ -137,6 +149,10 @@ pub fn run(
         let t = Instant::now();
         let p = layout.staged(layout::SUMMARY);
         tables::write_summary(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
+        if plan.columns.stop_rule {
+            let p = layout.staged(layout::COVERAGE);
+            tables::write_coverage(&p, &plan, &results).map_err(io_err(&p))?;
+        }
         let p = layout.staged(layout::TIMING);
         tables::write_timing(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
         let rows: Vec<(String, String, Truth)> = order
@@ -196,6 +212,73 @@ pub fn run(
         manifest: m,
         rows: plan.cells.len(),
         rejected,
+    })
+}
+
+/// Runs an isolation study (an experiment with `[stoprule]`) and writes
+/// its results directory: stoprule.csv and manifest.json, through a
+/// staging directory like [`run`].
+pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome, DriverError> {
+    let start = Instant::now();
+    let start_unix = manifest::now_unix();
+    let spec = experiment
+        .study
+        .as_ref()
+        .expect("run_study takes a [stoprule] experiment");
+    let t = Instant::now();
+    let results = crate::coverage::study::run(
+        spec,
+        experiment.seed,
+        experiment.trials as u64,
+        opts.threads,
+    )
+    .map_err(|message| DriverError::Study { message })?;
+    let mut phases = Phases {
+        trials: t.elapsed().as_secs_f64(),
+        ..Default::default()
+    };
+    let layout = RunLayout::new(&opts.out);
+    layout.prepare().map_err(io_err(&layout.staging))?;
+    let t = Instant::now();
+    let p = layout.staged(layout::STOPRULE);
+    if let Err(e) = tables::write_stoprule(&p, &results) {
+        layout.abandon();
+        return Err(io_err(&p)(e));
+    }
+    phases.outputs = t.elapsed().as_secs_f64();
+    let m = Manifest {
+        mediabench_version: env!("CARGO_PKG_VERSION").to_string(),
+        git_commit: manifest::git_commit(),
+        experiment: experiment.name.clone(),
+        experiment_source: experiment.source.clone(),
+        experiment_hash: experiment.file_hash.clone(),
+        master_seed: experiment.seed,
+        trials_per_cell: experiment.trials,
+        batches_per_cell: 0,
+        cells: results.len(),
+        cells_total: results.len(),
+        shard: None,
+        threads: opts.threads,
+        host: manifest::host(),
+        raw: false,
+        start_unix,
+        end_unix: manifest::now_unix(),
+        wall_seconds: start.elapsed().as_secs_f64(),
+        phases,
+        peak_rss_bytes: manifest::peak_rss_bytes(),
+    };
+    let p = layout.staged(layout::MANIFEST);
+    let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
+    if let Err(e) = crate::fsutil::write_atomic(&p, &json) {
+        layout.abandon();
+        return Err(io_err(&p)(e));
+    }
+    layout.commit().map_err(io_err(&layout.target))?;
+    Ok(Outcome {
+        dir: opts.out.clone(),
+        manifest: m,
+        rows: results.len(),
+        rejected: 0,
     })
 }
 

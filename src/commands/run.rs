@@ -60,23 +60,33 @@ pub fn run(a: RunArgs) -> Result<u8> {
         e.filter_scenes(&a.scenes, &a.tags).map_err(BadInput)?;
     }
     let truths = ReferenceTruths::new(PathBuf::from("results/.cache/references"));
+    for e in &exps {
+        if e.study.is_some() && (a.profile.is_some() || a.shard.is_some() || a.raw) {
+            return Err(BadInput(format!(
+                "experiment {} is a [stoprule] study: --profile, --shard and --raw do not apply (its rules name their profiles)",
+                e.name
+            ))
+            .into());
+        }
+    }
     for e in exps {
         let out = a
             .out
             .clone()
             .unwrap_or_else(|| PathBuf::from("results").join(&e.name));
         let name = e.name.clone();
-        let o = driver::run(
-            e,
-            &truths,
-            &DriverOptions {
-                threads,
-                out: out.clone(),
-                raw: a.raw,
-                progress: true,
-                shard,
-            },
-        )
+        let opts = DriverOptions {
+            threads,
+            out: out.clone(),
+            raw: a.raw,
+            progress: true,
+            shard,
+        };
+        let o = if e.study.is_some() {
+            driver::run_study(e, &opts)
+        } else {
+            driver::run(e, &truths, &opts)
+        }
         .with_context(|| format!("experiment {name}"))?;
         println!(
             "{name}: {} cells ({} rejected) in {:.2} s on {threads} threads -> {}",

@@ -30,8 +30,13 @@ macro_rules! embedded {
 
 /// The experiments shipped with mediabench; `nightly-quick` is what
 /// `mediabench run` runs without arguments.
-pub const EMBEDDED: &[Embedded] =
-    embedded!["nightly-quick", "nightly", "defaults", "error-vs-time"];
+pub const EMBEDDED: &[Embedded] = embedded![
+    "nightly-quick",
+    "nightly",
+    "defaults",
+    "error-vs-time",
+    "stoprule"
+];
 
 /// The embedded experiments.
 pub fn embedded() -> &'static [Embedded] {

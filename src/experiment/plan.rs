@@ -130,7 +130,8 @@ impl RunPlan {
                                 "up to {bound} samples per ray exceed the experiment's max_samples_per_ray {cap}"
                             )),
                             _ => {
-                                columns.stop_rule |= p.stop_rule().is_some();
+                                columns.stop_rule |= p.stop_rule().is_some()
+                                    && p.control().method != Method::Adaptive;
                                 CellStatus::Ready(Box::new(p))
                             }
                         }

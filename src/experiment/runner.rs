@@ -7,10 +7,16 @@
 //! per-cell accumulators, so memory is bounded by cells, not trials.
 //! Times are measured over batches of trials (at least the experiment's
 //! `batches`, 10 by default) around the estimates alone.
+//!
+//! Cells with a stop rule also score their stop events for coverage.csv
+//! (`crate::coverage`). Inside the timed loop the only extra work is
+//! copying each estimate's few `StopEvent`s into a reusable per-batch
+//! buffer; they are scored after the batch's clock stops.
 
 use super::plan::{CellPlan, RunPlan};
 use super::seed::trial_seed;
-use crate::sampling::{Estimate, Seeded, Workspace};
+use crate::coverage::{CellTruth, CoverageAccumulator};
+use crate::sampling::{Estimate, Seeded, StopEvent, Workspace};
 use crate::stats::CellAccumulator;
 use std::time::Instant;
 
@@ -31,6 +37,8 @@ pub struct CellResult {
     pub batch_ns_per_ray: Vec<f64>,
     /// Trials per batch.
     pub batch_trials: Vec<u64>,
+    /// Coverage of the stop rule, for cells that have one.
+    pub coverage: Option<CoverageAccumulator>,
 }
 
 /// Receives per-trial rows, in (cell, trial) order.
@@ -51,6 +59,9 @@ pub struct RunOptions {
 pub struct CellInputs {
     /// The truth per channel.
     pub truth: [f64; 3],
+    /// The per-interval truths of the stop events, for cells with a stop
+    /// rule.
+    pub coverage: Option<CellTruth>,
 }
 
 /// Untimed estimates before a cell's first timing batch.
@@ -67,6 +78,9 @@ fn run_cell(plan: &RunPlan, cell: &CellPlan, inputs: &CellInputs) -> (CellResult
     let batches = (plan.experiment.batches as u64).min(trials).max(1);
     let mut ws = Workspace::new();
     let mut estimates: Vec<Estimate> = Vec::new();
+    let mut events: Vec<StopEvent> = Vec::new();
+    result.coverage = inputs.coverage.as_ref().map(CellTruth::accumulator);
+    let scoring = result.coverage.is_some();
     // Warm caches and the workspace before timing; these estimates use
     // their own seeds and are discarded, so the data do not depend on them.
     for k in 0..WARM_UP.min(trials) {
@@ -77,16 +91,28 @@ fn run_cell(plan: &RunPlan, cell: &CellPlan, inputs: &CellInputs) -> (CellResult
         let lo = trials * b / batches;
         let hi = trials * (b + 1) / batches;
         estimates.clear();
+        events.clear();
         let start = Instant::now();
         for t in lo..hi {
             estimates.push(p.estimate(Seeded::new(trial_seed(cell.seed, t)), &mut ws));
+            if scoring {
+                events.extend_from_slice(ws.stop_events());
+            }
         }
         let ns = start.elapsed().as_nanos() as f64;
         result.batch_ns_per_ray.push(ns / (hi - lo) as f64);
         result.batch_trials.push(hi - lo);
+        let mut next = 0;
         for (k, e) in estimates.iter().enumerate() {
             let t = lo + k as u64;
             let sq_err = result.acc.add(e, inputs.truth);
+            if let (Some(acc), Some(truth)) = (result.coverage.as_mut(), inputs.coverage.as_ref()) {
+                let m = e.counters.stop_events as usize;
+                for ev in &events[next..next + m] {
+                    truth.score(ev, acc);
+                }
+                next += m;
+            }
             rows.push(TrialRow {
                 trial: t,
                 seed: trial_seed(cell.seed, t),

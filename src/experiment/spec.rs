@@ -6,6 +6,7 @@
 //! switch), declares sweeps, and sets trials and the master seed. Every
 //! problem is reported with the file, line, column and field.
 
+use crate::coverage::study::{Family, StudyRule, StudySpec};
 use crate::input::{InputError, Source};
 use crate::sampling::profile::{ProfileId, SWITCHES};
 use crate::sampling::settings::{MediaSettings, KEYWORDS};
@@ -29,7 +30,11 @@ pub struct ExperimentFile {
     /// A cap on media samples per ray for every cell; a configuration
     /// whose bound exceeds it is rejected (status `rejected`).
     pub max_samples_per_ray: Option<Spanned<i64>>,
-    pub scenes: Spanned<ScenesFile>,
+    /// Required, unless `[stoprule]` makes the file an isolation study.
+    pub scenes: Option<Spanned<ScenesFile>>,
+    /// `[stoprule]`: the file is an isolation study of the stop rule on
+    /// i.i.d. values (docs/experiment-format.md, docs/coverage.md).
+    pub stoprule: Option<Spanned<StopRuleFile>>,
     #[serde(default)]
     pub configs: Vec<Spanned<ConfigFile>>,
     #[serde(default)]
@@ -52,6 +57,29 @@ pub struct ScenesFile {
     /// Every catalogue scene.
     #[serde(default)]
     pub all: bool,
+}
+
+/// `[stoprule]`: the design of an isolation study.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StopRuleFile {
+    pub families: Spanned<Vec<Spanned<String>>>,
+    pub n_opt: Spanned<Vec<Spanned<toml::Value>>>,
+    /// [min, max] pairs.
+    pub samples: Spanned<Vec<Spanned<Vec<i64>>>>,
+    pub confidence: Spanned<Vec<Spanned<toml::Value>>>,
+    #[serde(default)]
+    pub rules: Vec<Spanned<StudyRuleFile>>,
+}
+
+/// `[[stoprule.rules]]`: one rule, as a profile plus switch overrides.
+#[derive(Debug, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct StudyRuleFile {
+    pub label: Spanned<String>,
+    pub profile: Spanned<String>,
+    #[serde(default)]
+    pub switches: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
 }
 
 /// `[[configs]]`: one labelled method configuration.
@@ -117,6 +145,9 @@ pub struct Experiment {
     pub max_samples_per_ray: Option<u64>,
     pub scenes: Vec<Scene>,
     pub configs: Vec<ConfigEntry>,
+    /// Set when the file is an isolation study (`[stoprule]`); then
+    /// `scenes` and `configs` are empty.
+    pub study: Option<StudySpec>,
 }
 
 /// Upper limits that keep a run bounded.
@@ -261,6 +292,139 @@ impl Builder<'_> {
         Ok(s)
     }
 
+    fn study(&self, f: &Spanned<StopRuleFile>) -> Res<StudySpec> {
+        let sr = f.get_ref();
+        for (field, at, empty) in [
+            (
+                "stoprule.families",
+                sr.families.span(),
+                sr.families.get_ref().is_empty(),
+            ),
+            (
+                "stoprule.n_opt",
+                sr.n_opt.span(),
+                sr.n_opt.get_ref().is_empty(),
+            ),
+            (
+                "stoprule.samples",
+                sr.samples.span(),
+                sr.samples.get_ref().is_empty(),
+            ),
+            (
+                "stoprule.confidence",
+                sr.confidence.span(),
+                sr.confidence.get_ref().is_empty(),
+            ),
+        ] {
+            if empty {
+                return self.err(Some(at), field, "the list is empty", None);
+            }
+        }
+        let number = |v: &toml::Value| match v {
+            toml::Value::Integer(i) => Some(*i as f64),
+            toml::Value::Float(f) => Some(*f),
+            _ => None,
+        };
+        let mut families = Vec::new();
+        for fam in sr.families.get_ref() {
+            match fam.get_ref().parse::<Family>() {
+                Ok(x) => families.push(x),
+                Err(e) => {
+                    return self.err(
+                        span(fam),
+                        "stoprule.families",
+                        e,
+                        Some(Family::ALL.map(|f| f.name()).join(", ")),
+                    )
+                }
+            }
+        }
+        let mut n_opt = Vec::new();
+        for n in sr.n_opt.get_ref() {
+            let v = number(n.get_ref()).unwrap_or(f64::NAN);
+            if !(v.is_finite() && v > 0.0) {
+                return self.err(
+                    span(n),
+                    "stoprule.n_opt",
+                    "expected a positive number",
+                    Some("numbers > 0".into()),
+                );
+            }
+            n_opt.push(v);
+        }
+        let mut samples = Vec::new();
+        for pair in sr.samples.get_ref() {
+            match pair.get_ref().as_slice() {
+                &[min, max] if min >= 1 && max > min && max <= 1_000_000 => {
+                    samples.push((min as u32, max as u32))
+                }
+                _ => {
+                    return self.err(
+                        span(pair),
+                        "stoprule.samples",
+                        "expected [min, max] with 1 <= min < max <= 1000000",
+                        Some("[[2, 100], [5, 100], ...]".into()),
+                    )
+                }
+            }
+        }
+        let mut confidence = Vec::new();
+        for c in sr.confidence.get_ref() {
+            let v = number(c.get_ref()).unwrap_or(f64::NAN);
+            if !(v > 0.0 && v < 1.0) {
+                return self.err(
+                    span(c),
+                    "stoprule.confidence",
+                    "expected a number between 0 and 1",
+                    Some("numbers between 0 and 1, exclusive".into()),
+                );
+            }
+            confidence.push(v);
+        }
+        let mut rules: Vec<StudyRule> = Vec::new();
+        for (i, r) in sr.rules.iter().enumerate() {
+            let r = r.get_ref();
+            let field = format!("stoprule.rules[{i}]");
+            let label = r.label.get_ref();
+            if !label_safe(label) || label.contains(',') {
+                return self.err(
+                    span(&r.label),
+                    &format!("{field}.label"),
+                    format!("label `{label}` has characters outside letters, digits and - _ . / +"),
+                    None,
+                );
+            }
+            if rules.iter().any(|x| &x.label == label) {
+                return self.err(
+                    span(&r.label),
+                    &format!("{field}.label"),
+                    format!("label `{label}` is used twice"),
+                    None,
+                );
+            }
+            let method = self.method(&field, &r.profile, &None, &BTreeMap::new(), &r.switches)?;
+            rules.push(StudyRule {
+                label: label.clone(),
+                method,
+            });
+        }
+        if rules.is_empty() {
+            return self.err(
+                span(f),
+                "stoprule.rules",
+                "a study needs at least one [[stoprule.rules]]",
+                None,
+            );
+        }
+        Ok(StudySpec {
+            families,
+            n_opt,
+            samples,
+            confidence,
+            rules,
+        })
+    }
+
     fn scenes(&self, f: &Spanned<ScenesFile>) -> Res<Vec<Scene>> {
         let sel = f.get_ref();
         let mut out: Vec<Scene> = Vec::new();
@@ -399,7 +563,8 @@ impl Experiment {
                     ),
                 }
             };
-        let trials = positive(&f.trials, "trials", 256, MAX_TRIALS)? as usize;
+        let default_trials = if f.stoprule.is_some() { 20_000 } else { 256 };
+        let trials = positive(&f.trials, "trials", default_trials, MAX_TRIALS)? as usize;
         let batches = positive(&f.batches, "batches", 10, 1000)? as usize;
         let seed = match &f.seed {
             None => 1,
@@ -419,7 +584,55 @@ impl Experiment {
                 Some(positive(&f.max_samples_per_ray, "max_samples_per_ray", 1, i64::MAX)? as u64)
             }
         };
-        let scenes = b.scenes(&f.scenes)?;
+        if let Some(sr) = &f.stoprule {
+            let clash = [
+                ("scenes", f.scenes.as_ref().map(|s| s.span())),
+                ("configs", f.configs.first().map(|c| c.span())),
+                ("sweeps", f.sweeps.first().map(|c| c.span())),
+                (
+                    "max_samples_per_ray",
+                    f.max_samples_per_ray.as_ref().map(|c| c.span()),
+                ),
+            ];
+            for (field, at) in clash {
+                if let Some(at) = at {
+                    return b.err(
+                        Some(at),
+                        field,
+                        format!("`{field}` has no meaning in a [stoprule] study"),
+                        Some(
+                            "a [stoprule] table alone, or scenes and configurations without it"
+                                .into(),
+                        ),
+                    );
+                }
+            }
+            let study = b.study(sr)?;
+            return Ok(Experiment {
+                name,
+                description: f.description.clone().unwrap_or_default(),
+                source: file.to_string(),
+                file_hash: text_hash(text),
+                seed,
+                trials,
+                batches,
+                max_samples_per_ray: None,
+                scenes: Vec::new(),
+                configs: Vec::new(),
+                study: Some(study),
+            });
+        }
+        let Some(scenes_file) = &f.scenes else {
+            return b.err(
+                Some(0..0),
+                "scenes",
+                "the experiment has no [scenes] table",
+                Some(
+                    "[scenes] with names, tags, files or all = true; or a [stoprule] study".into(),
+                ),
+            );
+        };
+        let scenes = b.scenes(scenes_file)?;
         let mut configs: Vec<ConfigEntry> = Vec::new();
         let check_label = |label: &Spanned<String>,
                            field: &str,
@@ -541,6 +754,7 @@ impl Experiment {
             max_samples_per_ray,
             scenes,
             configs,
+            study: None,
         })
     }
 
@@ -577,6 +791,15 @@ impl Experiment {
     /// Keeps only scenes named in `names` and (if any) tagged with one of
     /// `tags`. An empty result is an error.
     pub fn filter_scenes(&mut self, names: &[String], tags: &[String]) -> Result<(), String> {
+        if self.study.is_some() {
+            if names.is_empty() && tags.is_empty() {
+                return Ok(());
+            }
+            return Err(format!(
+                "--scenes/--tags: experiment {} is a [stoprule] study and has no scenes",
+                self.name
+            ));
+        }
         if !names.is_empty() {
             for n in names {
                 if !self.scenes.iter().any(|s| &s.name == n) {

@@ -203,6 +203,269 @@ pub const SUMMARY: &[Column] = &[
         "1",
         "share of stop events that ended at the sample cap; empty without a stop rule",
     ),
+    col(
+        "cov_events",
+        StopRule,
+        "count",
+        "stop events scored for coverage (coverage.csv); empty without a stop rule",
+    ),
+    col(
+        "cov_interval",
+        StopRule,
+        "1",
+        "interval-promise coverage, all channels at once: share of events with |estimate − E[x]| ≤ z·√variance (docs/coverage.md)",
+    ),
+    col(
+        "cov_interval_lo",
+        StopRule,
+        "1",
+        "its 95% Wilson interval, lower end",
+    ),
+    col(
+        "cov_interval_hi",
+        StopRule,
+        "1",
+        "its 95% Wilson interval, upper end",
+    ),
+    col(
+        "cov_variance",
+        StopRule,
+        "1",
+        "variance-promise coverage, all channels at once: share of events whose estimate's true variance at the stopping n is ≤ variance",
+    ),
+    col(
+        "cov_variance_lo",
+        StopRule,
+        "1",
+        "its 95% Wilson interval, lower end",
+    ),
+    col(
+        "cov_variance_hi",
+        StopRule,
+        "1",
+        "its 95% Wilson interval, upper end",
+    ),
+];
+
+/// coverage.csv: the stop rule's coverage, long format, one row per
+/// (cell, measure, channel) for the cells with a stop rule
+/// (docs/coverage.md).
+pub const COVERAGE: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col("scene", Always, "", "scene name"),
+    col("config", Always, "", "configuration label"),
+    col("profile", Always, "", "behaviour profile"),
+    col("method", Always, "", "sampling method, 1 or 2"),
+    col(
+        "confidence",
+        Always,
+        "1",
+        "the configuration's confidence: the nominal coverage of both promises",
+    ),
+    col(
+        "variance",
+        Always,
+        "radiance²",
+        "the configuration's variance keyword (absolute units of an interval estimate)",
+    ),
+    col(
+        "measure",
+        Always,
+        "",
+        "variance (true variance of the estimate at the stopping n ≤ variance) or interval (|estimate − E[x]| ≤ z·√variance)",
+    ),
+    col("channel", Always, "", "r, g, b, or joint (all three at once)"),
+    col(
+        "events",
+        Always,
+        "count",
+        "stop events scored: intervals × trials, less the excluded ones",
+    ),
+    col("covered", Always, "count", "events that kept the promise"),
+    col("rate", Always, "1", "covered/events; empty without events"),
+    col(
+        "wilson_lo",
+        Always,
+        "1",
+        "95% Wilson interval of the rate, lower end",
+    ),
+    col(
+        "wilson_hi",
+        Always,
+        "1",
+        "95% Wilson interval of the rate, upper end",
+    ),
+    col(
+        "excluded_events",
+        Always,
+        "count",
+        "events left out: lit intervals whose samples carry a sampled shadow ray (no exact moments)",
+    ),
+    col(
+        "half_width",
+        Always,
+        "radiance",
+        "z·√variance, z = Φ⁻¹((1 + confidence)/2)",
+    ),
+    col("n_mean", Always, "samples", "mean stopping n over the events"),
+    col("n_p50", Always, "samples", "median stopping n"),
+    col("n_p95", Always, "samples", "95th percentile of the stopping n"),
+    col("n_max", Always, "samples", "largest stopping n"),
+    col(
+        "capped_share",
+        Always,
+        "1",
+        "share of events that ended at the sample cap",
+    ),
+    col(
+        "degenerate_share",
+        Always,
+        "1",
+        "share of events that stopped at n = min with Va = 0 (identical values, up to rounding)",
+    ),
+    col(
+        "bias",
+        Always,
+        "radiance",
+        "stopping bias on this channel: mean over events of (estimate − its fixed-n expectation); empty for joint",
+    ),
+    col(
+        "bias_ci95",
+        Always,
+        "radiance",
+        "half-width of the bias's 95% interval, t(0.975, k−1)·sd/√k",
+    ),
+    col(
+        "truth_error",
+        Always,
+        "1",
+        "largest error bound of an interval's E[x], relative to half_width",
+    ),
+    col(
+        "n_opt",
+        Always,
+        "samples",
+        "largest Var[x]/variance over intervals and channels: the fixed n a method-1 estimate needs to keep the variance promise",
+    ),
+    col(
+        "flag",
+        Always,
+        "",
+        "capped when n_opt > max/2 (no rule can keep the promises within max samples); empty otherwise",
+    ),
+    col(
+        "note",
+        Always,
+        "",
+        "excluded intervals or missing moments, when any",
+    ),
+    col("pov_version", Always, "", "the scene's #version (or none)"),
+    col(
+        "sweep_id",
+        Sweeps,
+        "",
+        "sweep the configuration belongs to; empty otherwise",
+    ),
+    col("sweep_keyword", Sweeps, "", "the keyword the sweep varies"),
+    col("sweep_value", Sweeps, "", "its value in this configuration"),
+];
+
+/// stoprule.csv: the isolation study (a `[stoprule]` experiment), one row
+/// per (family, n_opt, min, max, confidence, rule, measure).
+pub const STOPRULE: &[Column] = &[
+    col(
+        "family",
+        Always,
+        "",
+        "sample-value family: normal N(0,1), exponential(1), lognormal(0,1), bernoulli(0.1)",
+    ),
+    col(
+        "n_opt",
+        Always,
+        "samples",
+        "σ²/variance: the fixed n that meets both promises for normal values",
+    ),
+    col("min", Always, "samples", "min samples"),
+    col("max", Always, "samples", "max samples"),
+    col(
+        "confidence",
+        Always,
+        "1",
+        "confidence: the nominal coverage",
+    ),
+    col(
+        "rule",
+        Always,
+        "",
+        "the rule's label in the experiment (pov, exact, corrected)",
+    ),
+    col("trials", Always, "count", "trials (one stop event each)"),
+    col(
+        "measure",
+        Always,
+        "",
+        "variance (σ²/n ≤ variance) or interval (|mean − μ| ≤ z·√variance)",
+    ),
+    col("covered", Always, "count", "trials that kept the promise"),
+    col("rate", Always, "1", "covered/trials"),
+    col(
+        "wilson_lo",
+        Always,
+        "1",
+        "95% Wilson interval of the rate, lower end",
+    ),
+    col(
+        "wilson_hi",
+        Always,
+        "1",
+        "95% Wilson interval of the rate, upper end",
+    ),
+    col("samples_mean", Always, "samples", "mean stopping n"),
+    col(
+        "capped_share",
+        Always,
+        "1",
+        "share of trials that ended at the sample cap",
+    ),
+    col("samples_p50", Always, "samples", "median stopping n"),
+    col("samples_p95", Always, "samples", "95th percentile"),
+    col("samples_max", Always, "samples", "largest"),
+    col(
+        "degenerate_share",
+        Always,
+        "1",
+        "share that stopped at n = min with Va = 0",
+    ),
+    col(
+        "shortfall",
+        Always,
+        "1",
+        "confidence − rate (positive: below nominal)",
+    ),
+    col(
+        "bias",
+        Always,
+        "value",
+        "mean of (estimate − μ): the stopping bias",
+    ),
+    col(
+        "bias_ci95",
+        Always,
+        "value",
+        "half-width of its 95% interval",
+    ),
+    col(
+        "variance",
+        Always,
+        "value²",
+        "the variance setting, σ²/n_opt",
+    ),
+    col(
+        "flag",
+        Always,
+        "",
+        "capped when n_opt > max/2 (no rule can reach nominal within max samples); empty otherwise",
+    ),
 ];
 
 /// timing.csv: measured times, apart from the deterministic data.
@@ -348,6 +611,16 @@ pub const FILES: &[(&str, &[Column], &str)] = &[
         "trials.csv",
         TRIALS,
         "with --raw only: one row per trial; deterministic",
+    ),
+    (
+        "coverage.csv",
+        COVERAGE,
+        "only when some configuration has a stop rule (method 1 or 2, max samples above min samples): one row per (cell with a stop rule, measure, channel), in cell order; deterministic. Definitions in docs/coverage.md",
+    ),
+    (
+        "stoprule.csv",
+        STOPRULE,
+        "the isolation study (an experiment with a `[stoprule]` table, e.g. experiments/stoprule.toml) writes this file and manifest.json only: one row per (family, n_opt, min, max, confidence, rule, measure), in file order; deterministic",
     ),
 ];
 

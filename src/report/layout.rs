@@ -21,6 +21,7 @@ pub const REFERENCES: &str = "references.csv";
 pub const TRIAL_ERRORS: &str = "trial-errors.csv";
 pub const TRIALS: &str = "trials.csv";
 pub const COVERAGE: &str = "coverage.csv";
+pub const STOPRULE: &str = "stoprule.csv";
 pub const MANIFEST: &str = "manifest.json";
 
 impl RunLayout {

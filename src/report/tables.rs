@@ -155,6 +155,26 @@ pub fn summary_row(
                     num(result.acc.capped as f64 / result.acc.stop_events as f64),
                 );
             }
+            if let Some(cov) = &result.coverage {
+                use crate::coverage::Measure;
+                row.insert("cov_events", cov.events.to_string());
+                for (m, names) in [
+                    (
+                        Measure::Interval,
+                        ["cov_interval", "cov_interval_lo", "cov_interval_hi"],
+                    ),
+                    (
+                        Measure::Variance,
+                        ["cov_variance", "cov_variance_lo", "cov_variance_hi"],
+                    ),
+                ] {
+                    if let Some((rate, lo, hi)) = cov.rate(m, 3) {
+                        row.insert(names[0], num(rate));
+                        row.insert(names[1], num(lo));
+                        row.insert(names[2], num(hi));
+                    }
+                }
+            }
         }
         (CellStatus::Ready(_), None) => {
             row.insert("status", "failed".into());
@@ -174,6 +194,134 @@ pub fn write_summary(
     let mut f = CsvFile::create(path, columns::SUMMARY, &plan.columns)?;
     for (cell, r) in plan.cells.iter().zip(results) {
         f.row(&summary_row(plan, cell, r, truth(cell).as_ref()))?;
+    }
+    f.finish()
+}
+
+/// Writes coverage.csv: for every cell with a stop rule, one row per
+/// (measure, channel), in cell order (docs/coverage.md).
+pub fn write_coverage(path: &Path, plan: &RunPlan, results: &[CellResult]) -> std::io::Result<()> {
+    use crate::coverage::{Measure, CHANNELS};
+    let mut f = CsvFile::create(path, columns::COVERAGE, &plan.columns)?;
+    for (cell, r) in plan.cells.iter().zip(results) {
+        let (Some(cov), Some(p)) = (&r.coverage, cell.plan()) else {
+            continue;
+        };
+        let base = {
+            let mut row = ident(plan, cell);
+            row.insert("method", p.control().method.to_string());
+            row.insert("confidence", num(cov.meta.confidence));
+            row.insert("variance", num(cov.meta.variance));
+            row.insert("events", cov.events.to_string());
+            row.insert("excluded_events", cov.excluded.to_string());
+            row.insert("half_width", num(cov.meta.half_width));
+            row.insert("n_mean", opt(cov.n_mean()));
+            row.insert(
+                "n_p50",
+                cov.n_quantile(0.5)
+                    .map(|n| n.to_string())
+                    .unwrap_or_default(),
+            );
+            row.insert(
+                "n_p95",
+                cov.n_quantile(0.95)
+                    .map(|n| n.to_string())
+                    .unwrap_or_default(),
+            );
+            row.insert(
+                "n_max",
+                cov.n_max().map(|n| n.to_string()).unwrap_or_default(),
+            );
+            row.insert("capped_share", opt(cov.share(cov.capped)));
+            row.insert("degenerate_share", opt(cov.share(cov.degenerate)));
+            row.insert("truth_error", num(cov.meta.truth_error));
+            row.insert("n_opt", opt(cov.meta.n_opt));
+            if cov.meta.capped() {
+                row.insert("flag", "capped".into());
+            }
+            row.insert("note", cov.meta.note.clone());
+            row
+        };
+        for m in Measure::ALL {
+            for (ch, name) in CHANNELS.iter().enumerate() {
+                let mut row = base.clone();
+                row.insert("measure", m.name().into());
+                row.insert("channel", (*name).into());
+                row.insert("covered", cov.covered(m, ch).to_string());
+                if let Some((rate, lo, hi)) = cov.rate(m, ch) {
+                    row.insert("rate", num(rate));
+                    row.insert("wilson_lo", num(lo));
+                    row.insert("wilson_hi", num(hi));
+                }
+                if ch < 3 {
+                    if let Some((b, ci)) = cov.bias(ch) {
+                        row.insert("bias", num(b));
+                        row.insert("bias_ci95", opt(ci));
+                    }
+                }
+                f.row(&row)?;
+            }
+        }
+    }
+    f.finish()
+}
+
+/// Writes stoprule.csv, the isolation study's table: one row per (cell,
+/// measure), in cell order.
+pub fn write_stoprule(
+    path: &Path,
+    results: &[crate::coverage::study::StudyResult],
+) -> std::io::Result<()> {
+    use crate::coverage::Measure;
+    let cols = crate::experiment::Columns::default();
+    let mut f = CsvFile::create(path, columns::STOPRULE, &cols)?;
+    for r in results {
+        let c = &r.cell;
+        let a = &r.acc;
+        for m in Measure::ALL {
+            let mut row = BTreeMap::new();
+            row.insert("family", c.family.to_string());
+            row.insert("n_opt", num(c.n_opt));
+            row.insert("min", c.min.to_string());
+            row.insert("max", c.max.to_string());
+            row.insert("confidence", num(c.confidence));
+            row.insert("rule", r.rule.clone());
+            row.insert("trials", a.events.to_string());
+            row.insert("measure", m.name().into());
+            row.insert("covered", a.covered(m, 3).to_string());
+            if let Some((rate, lo, hi)) = a.rate(m, 3) {
+                row.insert("rate", num(rate));
+                row.insert("wilson_lo", num(lo));
+                row.insert("wilson_hi", num(hi));
+                row.insert("shortfall", num(c.confidence - rate));
+            }
+            row.insert("samples_mean", opt(a.n_mean()));
+            row.insert("capped_share", opt(a.share(a.capped)));
+            row.insert(
+                "samples_p50",
+                a.n_quantile(0.5).map(|n| n.to_string()).unwrap_or_default(),
+            );
+            row.insert(
+                "samples_p95",
+                a.n_quantile(0.95)
+                    .map(|n| n.to_string())
+                    .unwrap_or_default(),
+            );
+            row.insert(
+                "samples_max",
+                a.n_max().map(|n| n.to_string()).unwrap_or_default(),
+            );
+            row.insert("degenerate_share", opt(a.share(a.degenerate)));
+            if let Some((b, ci)) = a.bias(0) {
+                row.insert("bias", num(b));
+                row.insert("bias_ci95", opt(ci));
+            }
+            row.insert("variance", num(c.variance()));
+            if c.capped() {
+                row.insert("flag", "capped".into());
+            }
+            f.row(&row)?;
+        }
     }
     f.finish()
 }

@@ -349,6 +349,18 @@ impl Plan {
         with_plan!(self, p => p.stop.as_ref())
     }
 
+    /// True when a lit view-ray sample's value carries a shadow-ray
+    /// estimate: some light with a shadow test reaches the ray's media,
+    /// the media attenuate, and some density is not a plain colour, so the
+    /// shadow ray's optical depth is itself sampled (§6.3). Exact moments
+    /// of such samples would need the shadow estimate's distribution.
+    pub fn shadow_estimated(&self) -> bool {
+        with_plan!(self, p => p.work.light_loop
+            && p.work.shadow_media
+            && !p.all_plain
+            && p.lights.iter().any(|l| !l.no_shadow_test))
+    }
+
     /// The length of the media segment.
     pub fn depth(&self) -> f64 {
         with_plan!(self, p => p.depth)

@@ -86,6 +86,7 @@ impl ProfileId {
             max_plus_one: true,
             stop_min_n: 1,
             stop_test: StopTest::AbsAll,
+            stop_rule: StopRuleForm::Pov,
             jitter: JitterForm::Forward,
             method3: Method3Variant::V371,
             method3_adapt_min: 1,
@@ -131,7 +132,8 @@ impl ProfileId {
             ProfileId::Corrected => Switches {
                 chi2: Chi2Routine::Exact,
                 max_plus_one: false,
-                stop_min_n: 2,
+                stop_min_n: 10,
+                stop_rule: StopRuleForm::Ucb,
                 jitter: JitterForm::Centred,
                 method3: Method3Variant::Shared,
                 float32: false,
@@ -287,6 +289,17 @@ pub enum StopTest {
     AbsAll,
 }
 
+/// Which threshold table the stop rule uses (§1.4 step 4, §3.2;
+/// `sampling::stoprule`).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+pub enum StopRuleForm {
+    /// POV-Ray: Threshold[n−1] = Variance·chdtri(n, c)/chdtri(Max−1, c).
+    Pov,
+    /// The upper confidence bound of the variance of the mean:
+    /// Threshold[n−1] = Variance·chdtri(n−1, c)/n (docs/coverage.md).
+    Ucb,
+}
+
 /// Method 2's jitter (§4).
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub enum JitterForm {
@@ -339,6 +352,7 @@ pub struct Switches {
     pub max_plus_one: bool,
     pub stop_min_n: u32,
     pub stop_test: StopTest,
+    pub stop_rule: StopRuleForm,
     pub jitter: JitterForm,
     pub method3: Method3Variant,
     pub method3_adapt_min: u32,
@@ -388,6 +402,7 @@ pub const SWITCHES: &[SwitchInfo] = &[
     SwitchInfo { name: "max_plus_one", kind: SwitchKind::Estimator, spec: "§3.2", values: "true | false", meaning: "the variance loop tests the cap after sampling, so up to Max+1 samples are taken" },
     SwitchInfo { name: "stop_min_n", kind: SwitchKind::Estimator, spec: "§3.2", values: "integer >= 1", meaning: "fewest samples at which the stop rule may decide; below it sampling continues" },
     SwitchInfo { name: "stop_test", kind: SwitchKind::Estimator, spec: "§3.2", values: "signed-any | abs-all", meaning: "3.6/3.7.0: continue while Va >= threshold on any channel; 3.8: stop when |Va| < threshold on all (threshold stored as a float under float32)" },
+    SwitchInfo { name: "stop_rule", kind: SwitchKind::Estimator, spec: "§1.4, §3.2, docs/coverage.md", values: "pov | ucb", meaning: "stop-rule thresholds: POV-Ray's Variance*chdtri(n,c)/chdtri(Max-1,c), or the c-level upper confidence bound of the variance of the mean, Variance*chdtri(n-1,c)/n (keeps the documented promise for normal values)" },
     SwitchInfo { name: "jitter", kind: SwitchKind::Estimator, spec: "§4", values: "forward | centred", meaning: "method 2 jitter: forward-only and unclamped, or centred and bounded to its stratum" },
     SwitchInfo { name: "method3", kind: SwitchKind::Estimator, spec: "§5.1, §5.2", values: "v35 | v371 | shared", meaning: "method 3 layout: 3.5-3.7.0 (S+1 spacing, no self-attenuation), 3.7.1/3.8, or 3.8 with shared end points weighted as shared" },
     SwitchInfo { name: "method3_adapt_min", kind: SwitchKind::Estimator, spec: "§5.1, §7.3", values: "integer >= 1", meaning: "fewest min samples at which method 3 subdivides; below it only the sub-interval end samples are taken (trapezoid) - the 3.6 documentation's rule" },
@@ -462,6 +477,13 @@ impl Switches {
                     _ => return Err(bad()),
                 }
             }
+            "stop_rule" => {
+                self.stop_rule = match value {
+                    "pov" => StopRuleForm::Pov,
+                    "ucb" => StopRuleForm::Ucb,
+                    _ => return Err(bad()),
+                }
+            }
             "jitter" => {
                 self.jitter = match value {
                     "forward" => JitterForm::Forward,
@@ -523,6 +545,10 @@ impl Switches {
             "stop_test" => match self.stop_test {
                 StopTest::SignedAny => "signed-any".into(),
                 StopTest::AbsAll => "abs-all".into(),
+            },
+            "stop_rule" => match self.stop_rule {
+                StopRuleForm::Pov => "pov".into(),
+                StopRuleForm::Ucb => "ucb".into(),
             },
             "jitter" => match self.jitter {
                 JitterForm::Forward => "forward".into(),

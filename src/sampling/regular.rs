@@ -10,11 +10,31 @@
 //! samples, interval by interval.
 
 use super::profile::JitterForm;
-use super::stoprule::variance_of_mean;
+use super::stoprule::{variance_of_mean, StopSums};
 use super::tracer::{Along, IvState, Tracer};
 use super::uniform::Uniform;
 use super::StopEvent;
-use crate::color::Channel;
+use crate::color::{Channel, Rgb};
+
+/// One view-ray interval under the stop loop: its extra samples are
+/// uniform (method-1 style), one draw each.
+struct Extra<'t, 'a, T: Channel, U: Uniform> {
+    tracer: &'t mut Tracer<'a, T, U>,
+    iv: &'t mut IvState<T>,
+}
+
+impl<T: Channel, U: Uniform> StopSums<T> for Extra<'_, '_, T, U> {
+    #[inline(always)]
+    fn sums(&self) -> (Rgb<T>, Rgb<T>, u32) {
+        (self.iv.te, self.iv.te2, self.iv.samples)
+    }
+
+    #[inline(always)]
+    fn take(&mut self) {
+        let u = self.tracer.draw();
+        self.tracer.sample(Along::View, self.iv, u, false);
+    }
+}
 
 /// Method 2's position of sample `j` of `n` for draw `r`.
 #[inline(always)]
@@ -46,19 +66,10 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             return;
         };
         for (index, iv) in ivs.iter_mut().enumerate() {
-            let mut capped = false;
-            if iv.samples < rule.max {
-                let mut va = variance_of_mean(iv.te, iv.te2, iv.samples);
-                while !rule.satisfied(iv.samples, va) {
-                    let u = self.draw();
-                    self.sample(Along::View, iv, u, false);
-                    if rule.capped(iv.samples) {
-                        capped = true;
-                        break;
-                    }
-                    va = variance_of_mean(iv.te, iv.te2, iv.samples);
-                }
-            }
+            let capped = rule.drive(&mut Extra {
+                tracer: &mut *self,
+                iv: &mut *iv,
+            });
             let n = iv.samples;
             let va = variance_of_mean(iv.te, iv.te2, n);
             self.stop_event(StopEvent {

@@ -5,9 +5,29 @@
 //! variance of the mean, Va = (Σx²/n − (Σx/n)²)/n, is at or above
 //! Threshold[n−1] = Variance·chdtri(n, c)/chdtri(Max−1, c) on some channel.
 //! The cap is tested after sampling, so up to Max+1 samples are taken.
+//!
+//! Two threshold tables exist, chosen by the `stop_rule` switch
+//! ([`StopRuleForm`]); everything else (the test, the cap, the fewest
+//! samples at which the rule may decide) is shared, and so is the loop
+//! itself ([`StopRule::drive`]), which both the sampler and the isolation
+//! study (`crate::coverage::study`) run:
+//!
+//! * **pov**: POV-Ray's table above.
+//! * **ucb**: Threshold[n−1] = Variance·chdtri(n−1, c)/n. With
+//!   s² = n²·Va/(n−1) the unbiased sample variance, (n−1)s²/σ² is χ²
+//!   with n−1 degrees of freedom for normal values, so
+//!   n·Va/chdtri(n−1, c) = (n−1)s²/(n·chdtri(n−1, c)) is the upper
+//!   confidence bound, at level c, of the variance of the mean σ²/n.
+//!   The rule stops when that bound is below `variance`: it keeps the
+//!   documented promise ("the permitted variance allowed and the
+//!   confidence that you are within that variance") for normal values.
+//!   POV-Ray's table is this bound with two slips: it divides by the
+//!   constant chdtri(Max−1, c) where the variance of a mean needs n, and
+//!   it takes n degrees of freedom for a variance estimated about the
+//!   sample mean. See docs/coverage.md for the measured coverage.
 
 use super::chi2::{Chi2DomainError, Chi2Routine};
-use super::profile::{StopTest, Switches};
+use super::profile::{StopRuleForm, StopTest, Switches};
 use crate::color::{Channel, Rgb};
 
 /// POV-Ray's `EPSILON`, used when chdtri(Max−1, c) is not positive.
@@ -24,6 +44,18 @@ pub struct StopRule {
     /// The rule never decides on fewer samples than this.
     pub min_n: u32,
     pub test: StopTest,
+    /// Which threshold table.
+    pub form: StopRuleForm,
+}
+
+/// An interval's running sums as the stop loop sees them, and the way to
+/// take one more sample. The sampler implements it for a view-ray
+/// interval; the isolation study for a stream of i.i.d. values.
+pub trait StopSums<T: Channel> {
+    /// (Σx, Σx², n) so far.
+    fn sums(&self) -> (Rgb<T>, Rgb<T>, u32);
+    /// Takes one more sample into the sums.
+    fn take(&mut self);
 }
 
 impl StopRule {
@@ -35,12 +67,40 @@ impl StopRule {
         sw: &Switches,
     ) -> Result<Self, Chi2DomainError> {
         Ok(StopRule {
-            thresholds: threshold_table(max, confidence, variance, sw.chi2)?,
+            thresholds: match sw.stop_rule {
+                StopRuleForm::Pov => threshold_table(max, confidence, variance, sw.chi2)?,
+                StopRuleForm::Ucb => ucb_threshold_table(max, confidence, variance, sw.chi2)?,
+            },
             max,
             max_plus_one: sw.max_plus_one,
             min_n: sw.stop_min_n,
             test: sw.stop_test,
+            form: sw.stop_rule,
         })
+    }
+
+    /// Runs the variance loop of §3.2 on one interval whose minimum
+    /// samples are in `s`: while the rule is not satisfied, take a sample;
+    /// stop when a sample reaches the cap. Returns true when the cap ended
+    /// it. With `n ≥ Max` after the minimum samples nothing is taken.
+    #[inline]
+    pub fn drive<T: Channel, S: StopSums<T>>(&self, s: &mut S) -> bool {
+        let (te, te2, n) = s.sums();
+        if n >= self.max {
+            return false;
+        }
+        let mut va = variance_of_mean(te, te2, n);
+        let mut n = n;
+        while !self.satisfied(n, va) {
+            s.take();
+            let (te, te2, m) = s.sums();
+            n = m;
+            if self.capped(n) {
+                return true;
+            }
+            va = variance_of_mean(te, te2, n);
+        }
+        false
     }
 
     /// True when sampling may stop with `n` samples and variance of the
@@ -101,6 +161,30 @@ pub fn threshold_table(
         .collect()
 }
 
+/// The `ucb` table (module docs): Threshold[n−1] = Variance·chdtri(n−1, c)/n
+/// for n = 2 … Max, and Threshold[0] = 0, so that one sample (which has no
+/// variance estimate) never stops. Variance 0 gives 0 everywhere, as in
+/// POV-Ray's table; an infinite quantile (confidence 0, exact routine)
+/// gives an infinite threshold, so the rule stops at its first decision.
+pub fn ucb_threshold_table(
+    max: u32,
+    confidence: f64,
+    variance: f64,
+    routine: Chi2Routine,
+) -> Result<Vec<f64>, Chi2DomainError> {
+    let max = max.max(1);
+    (0..max)
+        .map(|i| {
+            let n = (i + 1) as f64;
+            if i == 0 || variance == 0.0 {
+                return Ok(0.0);
+            }
+            let q = routine.chdtri(n - 1.0, confidence)?;
+            Ok(variance * q / n)
+        })
+        .collect()
+}
+
 /// Va = (Σx²/n − (Σx/n)²)/n per channel, at channel precision, formed as
 /// POV-Ray forms it with n⁻¹ = 1/n.
 #[inline]
@@ -126,6 +210,23 @@ mod tests {
             assert!((got / want - 1.0).abs() < 2e-3, "{got} vs {want}");
         }
         assert!((t[8] * 128.0 - 1.0).abs() < 1e-15);
+    }
+
+    #[test]
+    fn ucb_thresholds_are_the_upper_bound_of_the_variance_of_the_mean() {
+        // n·Va/chdtri(n−1, c) ≤ V  ⟺  Va ≤ V·chdtri(n−1, c)/n.
+        let t = ucb_threshold_table(10, 0.9, 0.5, Chi2Routine::Exact).unwrap();
+        assert_eq!(t[0], 0.0);
+        for n in 2..=10u32 {
+            let q = Chi2Routine::Exact.chdtri((n - 1) as f64, 0.9).unwrap();
+            assert!((t[(n - 1) as usize] - 0.5 * q / n as f64).abs() < 1e-15);
+        }
+        // chdtri(4, 0.9) = 1.06362 (povray-media.md §3.2).
+        assert!((t[4] - 0.5 * 1.06362 / 5.0).abs() < 1e-6);
+        assert!(ucb_threshold_table(10, 0.9, 0.0, Chi2Routine::Exact)
+            .unwrap()
+            .iter()
+            .all(|&x| x == 0.0));
     }
 
     #[test]
