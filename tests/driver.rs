@@ -38,7 +38,12 @@ fn data_files_are_byte_identical_for_one_and_two_threads_and_across_runs() {
     mediabench(&["run", exp, "--threads", "1", "--out", "t1"], &d);
     mediabench(&["run", exp, "--threads", "2", "--out", "t2"], &d);
     mediabench(&["run", exp, "--threads", "2", "--out", "t2b"], &d);
-    for file in ["summary.csv", "trial-errors.csv", "references.csv"] {
+    for file in [
+        "summary.csv",
+        "trial-errors.csv",
+        "references.csv",
+        "coverage.csv",
+    ] {
         let a = read(&d.join("t1").join(file));
         assert!(!a.is_empty());
         assert_eq!(a, read(&d.join("t2").join(file)), "{file}: 1 vs 2 threads");
@@ -142,8 +147,12 @@ fn a_scene_without_scattering_records_zero_light_evaluations() {
     assert_eq!(&lamp[col("shadow_evals_per_ray")], "0");
     // A scene without lights: the column does not apply, so it is empty.
     assert_eq!(&emit[col("light_evals_per_ray")], "");
-    // No stop rule in this experiment: no stop-rule columns at all.
-    assert!(h.iter().all(|c| c != "stop_capped_share"));
+    // No stop rule in this experiment: no stop-rule columns at all, and
+    // no coverage.csv.
+    assert!(h
+        .iter()
+        .all(|c| c != "stop_capped_share" && !c.starts_with("cov_")));
+    assert!(!d.join("out/coverage.csv").exists());
     std::fs::remove_dir_all(&d).unwrap();
 }
 
@@ -216,7 +225,12 @@ fn merged_shards_equal_the_unsharded_run_byte_for_byte() {
     }
     // Shard order on the command line does not matter.
     mediabench(&["merge", "s3", "s1", "s2", "--out", "merged"], &d);
-    for file in ["summary.csv", "trial-errors.csv", "references.csv"] {
+    for file in [
+        "summary.csv",
+        "trial-errors.csv",
+        "references.csv",
+        "coverage.csv",
+    ] {
         assert_eq!(
             read(&d.join("whole").join(file)),
             read(&d.join("merged").join(file)),
@@ -235,5 +249,147 @@ fn merged_shards_equal_the_unsharded_run_byte_for_byte() {
         cells(&d.join("whole/timing.csv")),
         cells(&d.join("merged/timing.csv"))
     );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn coverage_csv_has_the_agreed_columns_and_a_row_per_measure_and_channel_of_each_stop_rule_cell() {
+    let d = scratch("coverage");
+    std::fs::write(
+        d.join("exp.toml"),
+        r#"
+        name = "cov"
+        trials = 32
+        [scenes]
+        names = ["absemit", "spot8"]
+        [[configs]]
+        label = "m1-s2,16"
+        profile = "pov-3.8"
+        [configs.set]
+        method = 1
+        samples = [2, 16]
+        [[configs]]
+        label = "m2-s1,16-c.99"
+        profile = "corrected"
+        [configs.set]
+        method = 2
+        samples = [1, 16]
+        confidence = 0.99
+        [[configs]]
+        label = "m3"
+        profile = "pov-3.8"
+        [configs.set]
+        method = 3
+        "#,
+    )
+    .unwrap();
+    mediabench(&["run", "exp.toml", "--out", "out"], &d);
+    let mut rdr = csv::Reader::from_path(d.join("out/coverage.csv")).unwrap();
+    let h: Vec<String> = rdr.headers().unwrap().iter().map(String::from).collect();
+    let required = [
+        "cell",
+        "scene",
+        "config",
+        "profile",
+        "method",
+        "confidence",
+        "variance",
+        "measure",
+        "channel",
+        "events",
+        "covered",
+        "rate",
+        "wilson_lo",
+        "wilson_hi",
+    ];
+    assert_eq!(&h[..required.len()], &required);
+    let col = |name: &str| h.iter().position(|x| x == name).unwrap();
+    let recs: Vec<csv::StringRecord> = rdr.records().map(Result::unwrap).collect();
+    // Two scenes × two stop-rule configurations × 2 measures × 4 channels.
+    assert_eq!(recs.len(), 2 * 2 * 2 * 4);
+    for r in &recs {
+        assert!(!r[col("cell")].ends_with("/m3"));
+        let events: u64 = r[col("events")].parse().unwrap();
+        let covered: u64 = r[col("covered")].parse().unwrap();
+        assert!(events > 0 && covered <= events);
+        let rate: f64 = r[col("rate")].parse().unwrap();
+        let lo: f64 = r[col("wilson_lo")].parse().unwrap();
+        let hi: f64 = r[col("wilson_hi")].parse().unwrap();
+        assert!(lo <= rate && rate <= hi);
+        assert_eq!(rate, covered as f64 / events as f64);
+        let joint = &r[col("channel")] == "joint";
+        assert_eq!(r[col("bias")].is_empty(), joint);
+    }
+    // absemit has one interval per trial, so 32 events.
+    let absemit = recs
+        .iter()
+        .find(|r| r[col("cell")].starts_with("absemit/m1"))
+        .unwrap();
+    assert_eq!(&absemit[col("events")], "32");
+    // summary.csv: headline columns filled for stop-rule cells, empty
+    // for method 3.
+    let mut rdr = csv::Reader::from_path(d.join("out/summary.csv")).unwrap();
+    let h = rdr.headers().unwrap().clone();
+    let c = |name: &str| h.iter().position(|x| x == name).unwrap();
+    for r in rdr.records().map(Result::unwrap) {
+        let m3 = r[c("cell")].ends_with("/m3");
+        for name in [
+            "cov_events",
+            "cov_interval",
+            "cov_interval_lo",
+            "cov_variance",
+        ] {
+            assert_eq!(r[c(name)].is_empty(), m3, "{name} of {}", &r[0]);
+        }
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn the_stoprule_study_runs_from_its_experiment_file_and_is_deterministic() {
+    let d = scratch("study");
+    std::fs::write(
+        d.join("small.toml"),
+        r#"
+        name = "small"
+        seed = 5
+        trials = 300
+        [stoprule]
+        families = ["normal", "bernoulli"]
+        n_opt = [20]
+        samples = [[5, 100], [2, 20]]
+        confidence = [0.9]
+        [[stoprule.rules]]
+        label = "pov"
+        profile = "pov-3.8"
+        [[stoprule.rules]]
+        label = "corrected"
+        profile = "corrected"
+        "#,
+    )
+    .unwrap();
+    mediabench(&["run", "small.toml", "--threads", "1", "--out", "a"], &d);
+    mediabench(&["run", "small.toml", "--threads", "2", "--out", "b"], &d);
+    let a = read(&d.join("a/stoprule.csv"));
+    assert_eq!(a, read(&d.join("b/stoprule.csv")));
+    assert!(d.join("a/manifest.json").exists());
+    let text = String::from_utf8(a).unwrap();
+    let header = text.lines().next().unwrap();
+    assert!(header.starts_with(
+        "family,n_opt,min,max,confidence,rule,trials,measure,covered,rate,wilson_lo,wilson_hi,samples_mean,capped_share"
+    ));
+    // 2 families × 2 sample settings × 2 rules × 2 measures.
+    assert_eq!(text.lines().count(), 1 + 16);
+    // (2,20) with n_opt 20 > max/2 is flagged capped.
+    for line in text.lines().skip(1) {
+        assert_eq!(line.contains(",2,20,"), line.ends_with(",capped"), "{line}");
+    }
+    // A study has no scenes: --profile does not apply (bad input).
+    let o = Command::new(env!("CARGO_BIN_EXE_mediabench"))
+        .args(["run", "small.toml", "--profile", "corrected", "--out", "c"])
+        .current_dir(&d)
+        .output()
+        .unwrap();
+    assert_eq!(o.status.code(), Some(2));
     std::fs::remove_dir_all(&d).unwrap();
 }

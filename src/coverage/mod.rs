@@ -73,7 +73,19 @@ pub fn wilson_z(k: u64, n: u64, z: f64) -> Option<(f64, f64)> {
     let denom = 1.0 + z2 / n;
     let centre = (p + z2 / (2.0 * n)) / denom;
     let half = z * (p * (1.0 - p) / n + z2 / (4.0 * n * n)).sqrt() / denom;
-    Some(((centre - half).max(0.0), (centre + half).min(1.0)))
+    // At k = 0 and k = n the outer ends are exactly 0 and 1; the formula
+    // reaches them only up to rounding.
+    let lo = if k == 0.0 {
+        0.0
+    } else {
+        (centre - half).max(0.0)
+    };
+    let hi = if k == n {
+        1.0
+    } else {
+        (centre + half).min(1.0)
+    };
+    Some((lo, hi))
 }
 
 /// The two promises.
@@ -561,7 +573,8 @@ mod tests {
         );
         assert_eq!(wilson(0, 0), None);
         let (lo, hi) = wilson(10, 10).unwrap();
-        assert!(hi == 1.0 && lo > 0.69 && lo < 0.73);
+        assert!(hi == 1.0 && (lo - 10.0 / (10.0 + Z95 * Z95)).abs() < 1e-12);
+        assert_eq!(wilson(0, 10).unwrap().0, 0.0);
     }
 
     #[test]

@@ -1,0 +1,334 @@
+//! Coverage of the stop rule (issue 6, docs/coverage.md): the measurement
+//! itself against closed forms, the corrected rule's requirement in the
+//! isolation study, method 2's stratified truths against the sampler, and
+//! the event bookkeeping.
+mod common;
+
+use common::{config, plan, scene};
+use mediabench::coverage::study::{self, Family, StudyCell, StudySpec};
+use mediabench::coverage::{
+    two_sided_z, CellTruth, CoverageMeta, EventTruth, IntervalTruth, Measure, Scored,
+};
+use mediabench::experiment::seed::{cell_seed, trial_seed};
+use mediabench::sampling::stoprule::StopRule;
+use mediabench::sampling::{ProfileId, Seeded, StopEvent, Workspace};
+use statrs::distribution::{ContinuousCDF, Normal};
+
+const SEED: u64 = 20261213;
+
+fn phi(x: f64) -> f64 {
+    Normal::new(0.0, 1.0).unwrap().cdf(x)
+}
+
+/// A rule that always takes exactly n samples: min = max = n, so the stop
+/// loop never runs.
+fn fixed_n(
+    family: Family,
+    n: u32,
+    n_opt: f64,
+    c: f64,
+    trials: u64,
+    key: &str,
+) -> (f64, f64, f64, f64) {
+    let cell = StudyCell {
+        family,
+        n_opt,
+        min: n,
+        max: n,
+        confidence: c,
+        rule: 0,
+    };
+    let rule = StopRule::new(n, c, cell.variance(), &ProfileId::Corrected.switches()).unwrap();
+    let acc = study::run_cell(&cell, &rule, trials, cell_seed(SEED, "fixed-n", key));
+    assert_eq!(acc.events, trials);
+    assert_eq!(acc.n_max(), Some(n));
+    assert_eq!(acc.n_quantile(0.5), Some(n));
+    let (rate, lo, hi) = acc.rate(Measure::Interval, 3).unwrap();
+    let (vrate, _, _) = acc.rate(Measure::Variance, 3).unwrap();
+    (rate, lo, hi, vrate)
+}
+
+#[test]
+fn the_measured_coverage_of_a_fixed_n_rule_contains_its_closed_form() {
+    // A fixed n on N(0,1) values: x̄ ~ N(0, 1/n), V = 1/n_opt, so the
+    // interval promise holds with probability 2Φ(z·√(n/n_opt)) − 1 and the
+    // variance promise (1/n ≤ V) always or never. Each check asks that the
+    // closed form lie inside the measured rate's 95% Wilson interval:
+    // α = 0.05 per check under a correct measurement; with 20,000 trials
+    // the interval's half-width is ≤ 0.5 percentage points, so a
+    // measurement error of 1 point is detected with power > 0.97.
+    let trials = 20_000;
+    for (k, &(n, n_opt, c)) in [
+        (20u32, 20.0, 0.9),
+        (10, 20.0, 0.9),
+        (40, 20.0, 0.99),
+        (15, 60.0, 0.5),
+    ]
+    .iter()
+    .enumerate()
+    {
+        let truth = 2.0 * phi(two_sided_z(c) * (n as f64 / n_opt).sqrt()) - 1.0;
+        let (rate, lo, hi, vrate) = fixed_n(Family::Normal, n, n_opt, c, trials, &format!("n{k}"));
+        assert!(
+            lo <= truth && truth <= hi,
+            "n {n}, n_opt {n_opt}, c {c}: measured {rate} [{lo}, {hi}], closed form {truth}"
+        );
+        let vtruth = if n as f64 >= n_opt { 1.0 } else { 0.0 };
+        assert_eq!(vrate, vtruth, "variance promise at n {n}, n_opt {n_opt}");
+    }
+}
+
+#[test]
+fn the_measured_coverage_of_fixed_n_bernoulli_values_contains_the_binomial_sum() {
+    // Bernoulli(0.1), n fixed: the mean is k/n with k ~ Binomial(n, 0.1),
+    // so the interval promise holds with probability
+    // Σ_{|k/n − 0.1| ≤ z·√V} C(n,k) 0.1^k 0.9^(n−k). Same α and power as
+    // above; this one exercises a discrete, skewed family.
+    let trials = 20_000;
+    for (k, &(n, n_opt, c)) in [(20u32, 20.0f64, 0.9), (30, 60.0, 0.99)].iter().enumerate() {
+        let h = two_sided_z(c) * (0.09 / n_opt).sqrt();
+        let mut truth = 0.0;
+        let mut pmf = 0.9f64.powi(n as i32); // k = 0
+        for j in 0..=n {
+            if j > 0 {
+                pmf *= (n - j + 1) as f64 / j as f64 * (0.1 / 0.9);
+            }
+            if (j as f64 / n as f64 - 0.1).abs() <= h {
+                truth += pmf;
+            }
+        }
+        let (rate, lo, hi, _) = fixed_n(Family::Bernoulli, n, n_opt, c, trials, &format!("b{k}"));
+        assert!(
+            lo <= truth && truth <= hi,
+            "n {n}, c {c}: measured {rate} [{lo}, {hi}], binomial {truth}"
+        );
+    }
+}
+
+/// The study's rule named `label` from experiments/stoprule.toml, and
+/// the file's design.
+fn stoprule_file() -> mediabench::experiment::Experiment {
+    let path = std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("experiments/stoprule.toml");
+    mediabench::experiment::Experiment::load(&path).unwrap_or_else(|e| panic!("{e}"))
+}
+
+#[test]
+fn the_corrected_rule_keeps_the_interval_promise_where_the_issue_requires() {
+    // Issue 6 item 4: under the corrected rule, interval-promise coverage
+    // ≥ nominal − 2 points for all four families at min ≥ 5 and confidence
+    // 0.9 and 0.99, in every cell of experiments/stoprule.toml's grid with
+    // n_opt ≤ max/2, at the file's seed and 20,000 trials. The check is on
+    // the point estimate, whose standard error is ≤ 0.23 points here: a
+    // rule whose true coverage were 0.5 points below the bar would fail
+    // with probability ≥ 0.99, and the smallest margin measured when the
+    // rule was chosen (+1.1 points, exponential at c = 0.9) makes a false
+    // failure at another seed a > 4.5σ event (α < 4e-6 per cell).
+    let exp = stoprule_file();
+    let mut spec = exp.study.clone().expect("a [stoprule] study");
+    let corrected = spec
+        .rules
+        .iter()
+        .position(|r| r.label == "corrected")
+        .expect("a rule labelled corrected");
+    spec.rules = vec![spec.rules[corrected].clone()];
+    spec.samples.retain(|&(min, _)| min >= 5);
+    spec.confidence.retain(|&c| c == 0.9 || c == 0.99);
+    assert_eq!(spec.families, Family::ALL.to_vec());
+    assert_eq!(spec.confidence.len(), 2);
+    let required: Vec<_> = spec.cells().into_iter().filter(|c| !c.capped()).collect();
+    assert!(required.len() >= 16, "{} required cells", required.len());
+    let results = study::run(&spec, exp.seed, 20_000, 2).unwrap();
+    let mut checked = 0;
+    for r in &results {
+        let (rate, lo, hi) = r.acc.rate(Measure::Interval, 3).unwrap();
+        let c = &r.cell;
+        if c.capped() {
+            // Reported and flagged, not required.
+            assert!(r.acc.meta.capped());
+            continue;
+        }
+        println!(
+            "{:<12} n_opt {:>3} ({:>2},{}) c {:<4}: {rate:.4} [{lo:.4}, {hi:.4}], n {:.2}",
+            c.family.name(),
+            c.n_opt,
+            c.min,
+            c.max,
+            c.confidence,
+            r.acc.n_mean().unwrap()
+        );
+        assert!(
+            rate >= c.confidence - 0.02,
+            "{c:?}: coverage {rate} below {} − 0.02",
+            c.confidence
+        );
+        checked += 1;
+    }
+    assert_eq!(checked, required.len());
+}
+
+#[test]
+fn cells_beyond_half_the_cap_are_flagged_and_hit_the_cap() {
+    // n_opt = 200 with max = 100: no rule can keep the promises within
+    // max samples. The cell is flagged capped, and on normal values the
+    // corrected rule ends at the cap in nearly every trial.
+    let spec = StudySpec {
+        families: vec![Family::Normal],
+        n_opt: vec![200.0],
+        samples: vec![(5, 100)],
+        confidence: vec![0.9],
+        rules: stoprule_file()
+            .study
+            .unwrap()
+            .rules
+            .into_iter()
+            .filter(|r| r.label == "corrected")
+            .collect(),
+    };
+    let r = &study::run(&spec, SEED, 2_000, 1).unwrap()[0];
+    assert!(r.cell.capped() && r.acc.meta.capped());
+    let share = r.acc.share(r.acc.capped).unwrap();
+    assert!(share > 0.95, "capped share {share}");
+    assert_eq!(r.acc.rate(Measure::Variance, 3).unwrap().0, 0.0);
+}
+
+#[test]
+fn the_study_gives_the_same_figures_on_one_and_two_threads() {
+    let mut spec = stoprule_file().study.unwrap();
+    spec.families = vec![Family::LogNormal, Family::Bernoulli];
+    spec.n_opt = vec![20.0];
+    spec.samples = vec![(2, 20)];
+    let a = study::run(&spec, SEED, 500, 1).unwrap();
+    let b = study::run(&spec, SEED, 500, 2).unwrap();
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        assert_eq!(x.acc, y.acc);
+    }
+}
+
+#[test]
+fn events_are_scored_per_channel_jointly_and_excluded_when_without_truth() {
+    // Hand-made truths: interval 0 scored, interval 1 excluded.
+    let mut meta = CoverageMeta::new(0.9, 0.01, 2, 16);
+    meta.n_opt = Some(4.0);
+    let truth = CellTruth {
+        meta,
+        intervals: vec![
+            Some(IntervalTruth {
+                mean: [1.0, 1.0, 1.0],
+                var1: [0.04, 0.04, 0.2],
+                first_mean: [2.0; 3],
+                first_var: [0.08, 0.08, 0.4],
+                min: 2,
+            }),
+            None,
+        ],
+        zero_tolerance: 16.0 * f64::EPSILON,
+    };
+    let h = two_sided_z(0.9) * 0.1;
+    let mut acc = truth.accumulator();
+    let ev = |interval, n, mean: [f64; 3], va: [f64; 3]| StopEvent {
+        interval,
+        n,
+        capped: false,
+        mean,
+        va,
+    };
+    // n = 4: Var = [0.01, 0.01, 0.05]: blue breaks the variance promise.
+    truth.score(
+        &ev(0, 4, [1.0, 1.0 + 0.99 * h, 1.0 - 1.01 * h], [1e-3; 3]),
+        &mut acc,
+    );
+    // n = 2 (= min) with Va = 0: degenerate; Var = [0.02, 0.02, 0.1].
+    truth.score(&ev(0, 2, [1.0; 3], [0.0; 3]), &mut acc);
+    truth.score(&ev(1, 5, [9.0; 3], [0.0; 3]), &mut acc);
+    assert_eq!((acc.events, acc.excluded, acc.degenerate), (2, 1, 1));
+    assert_eq!(acc.covered(Measure::Interval, 0), 2);
+    assert_eq!(acc.covered(Measure::Interval, 1), 2);
+    assert_eq!(acc.covered(Measure::Interval, 2), 1);
+    assert_eq!(acc.covered(Measure::Interval, 3), 1);
+    assert_eq!(acc.covered(Measure::Variance, 0), 1);
+    assert_eq!(acc.covered(Measure::Variance, 2), 0);
+    assert_eq!(acc.covered(Measure::Variance, 3), 0);
+    assert_eq!(acc.n_mean(), Some(3.0));
+    assert!(!acc.meta.capped());
+    // The scorer is the same for the study: a NaN estimate keeps neither.
+    let mut acc = truth.accumulator();
+    acc.add(
+        &Scored {
+            n: 4,
+            capped: true,
+            degenerate: false,
+            estimate: [f64::NAN; 3],
+        },
+        &EventTruth {
+            mean: [0.0; 3],
+            centre: [0.0; 3],
+            variance: [0.0; 3],
+        },
+    );
+    assert_eq!(acc.covered(Measure::Interval, 3), 0);
+    assert_eq!(acc.covered(Measure::Variance, 3), 1);
+}
+
+#[test]
+fn method_2_stratified_truths_match_the_sampler() {
+    // Method 2 with forward jitter 1 and samples 4,8 under a huge
+    // variance: every interval stops at n = min = 4, so each estimate is
+    // the mean of four stratified samples. Its mean and variance over
+    // 20,000 trials must match the stratified truths, centre =
+    // Σ E[x_j]/4 and Var = Σ Var[x_j]/16, within 4 standard errors
+    // (two-sided α ≈ 6e-5 each, normal approximation; the variance's SE
+    // from the fourth moment). Constant media, so the moments are exact.
+    for name in ["absemit", "scatter_point"] {
+        let s = scene(name);
+        let p = plan(
+            &s,
+            &config(
+                ProfileId::Pov38,
+                &[
+                    ("method", "2"),
+                    ("samples", "4,8"),
+                    ("jitter", "1"),
+                    ("variance", "1e30"),
+                    ("intervals", "1"),
+                ],
+            ),
+        );
+        let truth =
+            CellTruth::for_cell(&s, &p, &mediabench::reference::Settings::default()).unwrap();
+        let n = 20_000;
+        let mut ws = Workspace::new();
+        let mut xs: Vec<Vec<[f64; 3]>> = vec![Vec::new(); p.intervals().len()];
+        for t in 0..n {
+            p.estimate(Seeded::new(trial_seed(SEED, t)), &mut ws);
+            for ev in ws.stop_events() {
+                assert_eq!(ev.n, 4);
+                xs[ev.interval as usize].push(ev.mean);
+            }
+        }
+        for (i, v) in xs.iter().enumerate() {
+            let Some(t) = truth.intervals[i] else {
+                continue;
+            };
+            let e = t.at(4);
+            for c in 0..3 {
+                let k = v.len() as f64;
+                let mean = v.iter().map(|x| x[c]).sum::<f64>() / k;
+                let var = v.iter().map(|x| (x[c] - mean).powi(2)).sum::<f64>() / (k - 1.0);
+                let m4 = v.iter().map(|x| (x[c] - mean).powi(4)).sum::<f64>() / k;
+                let se_m = (e.variance[c] / k).sqrt();
+                let se_v = ((m4 - var * var).max(0.0) / k).sqrt();
+                if se_m == 0.0 {
+                    assert!((mean - e.centre[c]).abs() <= 1e-6 * e.centre[c].abs() + 1e-12);
+                    continue;
+                }
+                let zm = (mean - e.centre[c]) / se_m;
+                let zv = (var - e.variance[c]) / se_v.max(1e-300);
+                assert!(
+                    zm.abs() < 4.0 && zv.abs() < 4.0,
+                    "{name} interval {i} ch {c}: z mean {zm}, z var {zv}"
+                );
+            }
+        }
+    }
+}
