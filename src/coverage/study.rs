@@ -208,17 +208,23 @@ struct Iid<'r> {
 
 impl StopSums<f64> for Iid<'_> {
     #[inline]
-    fn sums(&self) -> (Rgb<f64>, Rgb<f64>, u32) {
-        (self.te, self.te2, self.n)
+    fn n(&self) -> u32 {
+        self.n
     }
 
     #[inline]
-    fn take(&mut self) {
+    fn va(&self) -> Rgb<f64> {
+        variance_of_mean(self.te, self.te2, self.n)
+    }
+
+    #[inline]
+    fn take(&mut self) -> bool {
         let x = self.family.sample(self.rng);
         let v = Rgb::<f64>::splat(x);
         self.te += v;
         self.te2 += v * v;
         self.n += 1;
+        true
     }
 }
 

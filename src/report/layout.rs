@@ -23,6 +23,7 @@ pub const TRIALS: &str = "trials.csv";
 pub const COVERAGE: &str = "coverage.csv";
 pub const STOPRULE: &str = "stoprule.csv";
 pub const MANIFEST: &str = "manifest.json";
+pub const STABILITY: &str = "stability.csv";
 
 impl RunLayout {
     /// The layout for `target`, with a staging directory named after this

@@ -25,14 +25,23 @@ struct Extra<'t, 'a, T: Channel, U: Uniform> {
 
 impl<T: Channel, U: Uniform> StopSums<T> for Extra<'_, '_, T, U> {
     #[inline(always)]
-    fn sums(&self) -> (Rgb<T>, Rgb<T>, u32) {
-        (self.iv.te, self.iv.te2, self.iv.samples)
+    fn n(&self) -> u32 {
+        self.iv.samples
     }
 
     #[inline(always)]
-    fn take(&mut self) {
+    fn va(&self) -> Rgb<T> {
+        self.tracer.interval_va(self.iv)
+    }
+
+    #[inline(always)]
+    fn take(&mut self) -> bool {
+        if self.tracer.over_budget() {
+            return false;
+        }
         let u = self.tracer.draw();
         self.tracer.sample(Along::View, self.iv, u, false);
+        true
     }
 }
 
@@ -51,6 +60,19 @@ pub fn even_position(j: u32, n: u32, r: f64, jitter: f64, form: JitterForm) -> f
 }
 
 impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
+    /// The variance of an interval's mean, Va: POV-Ray's
+    /// (Σx²/n − (Σx/n)²)/n at channel precision, or under `stable_numerics`
+    /// Welford's M2/n² in double, which neither cancels nor overflows.
+    #[inline]
+    fn interval_va(&self, iv: &IvState<T>) -> Rgb<T> {
+        if self.plan.sw.stable_numerics {
+            let n2 = iv.samples as f64 * iv.samples as f64;
+            Rgb::from_f64(Rgb(iv.m2.map(|m| m / n2)))
+        } else {
+            variance_of_mean(iv.te, iv.te2, iv.samples)
+        }
+    }
+
     /// Samples every view-ray interval with methods 1 or 2, then the extra
     /// variance-driven samples.
     pub(crate) fn regular_view(&mut self, ivs: &mut [IvState<T>]) {
@@ -71,7 +93,7 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
                 iv: &mut *iv,
             });
             let n = iv.samples;
-            let va = variance_of_mean(iv.te, iv.te2, n);
+            let va = self.interval_va(iv);
             self.stop_event(StopEvent {
                 interval: index as u32,
                 n,

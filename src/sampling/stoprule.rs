@@ -52,10 +52,15 @@ pub struct StopRule {
 /// take one more sample. The sampler implements it for a view-ray
 /// interval; the isolation study for a stream of i.i.d. values.
 pub trait StopSums<T: Channel> {
-    /// (Σx, Σx², n) so far.
-    fn sums(&self) -> (Rgb<T>, Rgb<T>, u32);
-    /// Takes one more sample into the sums.
-    fn take(&mut self);
+    /// Samples so far.
+    fn n(&self) -> u32;
+    /// The variance of the mean Va of the samples so far, as the rule
+    /// tests it ([`variance_of_mean`], or the sampler's `stable_numerics`
+    /// form).
+    fn va(&self) -> Rgb<T>;
+    /// Takes one more sample; false when none may be taken (the
+    /// harness's sample budget), which ends the loop uncapped.
+    fn take(&mut self) -> bool;
 }
 
 impl StopRule {
@@ -85,20 +90,20 @@ impl StopRule {
     /// it. With `n ≥ Max` after the minimum samples nothing is taken.
     #[inline]
     pub fn drive<T: Channel, S: StopSums<T>>(&self, s: &mut S) -> bool {
-        let (te, te2, n) = s.sums();
+        let mut n = s.n();
         if n >= self.max {
             return false;
         }
-        let mut va = variance_of_mean(te, te2, n);
-        let mut n = n;
+        let mut va = s.va();
         while !self.satisfied(n, va) {
-            s.take();
-            let (te, te2, m) = s.sums();
-            n = m;
+            if !s.take() {
+                break;
+            }
+            n = s.n();
             if self.capped(n) {
                 return true;
             }
-            va = variance_of_mean(te, te2, n);
+            va = s.va();
         }
         false
     }
@@ -112,7 +117,9 @@ impl StopRule {
         }
         let t = self.thresholds[(n - 1) as usize];
         match self.test {
-            StopTest::SignedAny => va.0.iter().all(|&c| c.to_f64() < t),
+            // POV-Ray keeps sampling while Va >= threshold on some channel;
+            // a NaN Va (overflowed sums) therefore stops it.
+            StopTest::SignedAny => !va.0.iter().any(|&c| c.to_f64() >= t),
             // 3.8's IsNearZero takes the threshold as a colour channel.
             StopTest::AbsAll => {
                 let t = T::from_f64(t);
