@@ -184,7 +184,7 @@ method = 1
 /// Runs `run` on an experiment file with `text` into `out`; returns (exit
 /// code, stderr, whether `out` exists afterwards).
 fn run_exp(name: &str, text: &str) -> (i32, String, bool) {
-    let d = scratch(name);
+    let d = scratch(&format!("exp-{name}"));
     std::fs::write(d.join("e.toml"), text).unwrap();
     let o = mediabench(&["run", "e.toml", "--out", "out"], &d);
     let exists = d.join("out").exists();
