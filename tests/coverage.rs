@@ -332,3 +332,34 @@ fn method_2_stratified_truths_match_the_sampler() {
         }
     }
 }
+
+#[test]
+fn a_stoprule_study_rejects_scene_tables_and_unknown_families() {
+    let parse = |text: &str| {
+        mediabench::experiment::Experiment::parse("s.toml", text, std::path::Path::new("."), "s")
+            .map(|_| ())
+            .map_err(|e| e.to_string())
+    };
+    let base = r#"
+[stoprule]
+families = ["normal"]
+n_opt = [20]
+samples = [[5, 100]]
+confidence = [0.9]
+[[stoprule.rules]]
+label = "pov"
+profile = "pov-3.8"
+"#;
+    assert_eq!(parse(base), Ok(()));
+    let err = parse(&format!("[scenes]\nnames = [\"absemit\"]\n{base}")).unwrap_err();
+    assert!(
+        err.contains("s.toml:1:") && err.contains("[stoprule] study"),
+        "{err}"
+    );
+    let err = parse(&base.replace("\"normal\"", "\"cauchy\"")).unwrap_err();
+    assert!(err.contains("cauchy") && err.contains("lognormal"), "{err}");
+    let err = parse(&base.replace("[[5, 100]]", "[[5, 5]]")).unwrap_err();
+    assert!(err.contains("stoprule.samples"), "{err}");
+    let err = parse(&base.replace("[0.9]", "[1.0]")).unwrap_err();
+    assert!(err.contains("stoprule.confidence"), "{err}");
+}
