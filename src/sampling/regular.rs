@@ -10,11 +10,40 @@
 //! samples, interval by interval.
 
 use super::profile::JitterForm;
-use super::stoprule::variance_of_mean;
+use super::stoprule::{variance_of_mean, StopSums};
 use super::tracer::{Along, IvState, Tracer};
 use super::uniform::Uniform;
 use super::StopEvent;
 use crate::color::{Channel, Rgb};
+
+/// One view-ray interval under the stop loop: its extra samples are
+/// uniform (method-1 style), one draw each.
+struct Extra<'t, 'a, T: Channel, U: Uniform> {
+    tracer: &'t mut Tracer<'a, T, U>,
+    iv: &'t mut IvState<T>,
+}
+
+impl<T: Channel, U: Uniform> StopSums<T> for Extra<'_, '_, T, U> {
+    #[inline(always)]
+    fn n(&self) -> u32 {
+        self.iv.samples
+    }
+
+    #[inline(always)]
+    fn va(&self) -> Rgb<T> {
+        self.tracer.interval_va(self.iv)
+    }
+
+    #[inline(always)]
+    fn take(&mut self) -> bool {
+        if self.tracer.over_budget() {
+            return false;
+        }
+        let u = self.tracer.draw();
+        self.tracer.sample(Along::View, self.iv, u, false);
+        true
+    }
+}
 
 /// Method 2's position of sample `j` of `n` for draw `r`.
 #[inline(always)]
@@ -59,22 +88,10 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             return;
         };
         for (index, iv) in ivs.iter_mut().enumerate() {
-            let mut capped = false;
-            if iv.samples < rule.max {
-                let mut va = self.interval_va(iv);
-                while !rule.satisfied(iv.samples, va) {
-                    if self.over_budget() {
-                        break;
-                    }
-                    let u = self.draw();
-                    self.sample(Along::View, iv, u, false);
-                    if rule.capped(iv.samples) {
-                        capped = true;
-                        break;
-                    }
-                    va = self.interval_va(iv);
-                }
-            }
+            let capped = rule.drive(&mut Extra {
+                tracer: &mut *self,
+                iv: &mut *iv,
+            });
             let n = iv.samples;
             let va = self.interval_va(iv);
             self.stop_event(StopEvent {
