@@ -24,9 +24,15 @@ pub struct Cli {
 pub enum Command {
     /// Run experiments and write CSV tables, charts and a report.
     #[command(
-        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1"
+        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1\n  mediabench run --baseline results/baseline/nightly-quick --out results/candidate"
     )]
     Run(RunArgs),
+    /// Compare a candidate results directory with a baseline: which cells
+    /// regressed or improved in accuracy, bias, samples, time and coverage.
+    #[command(
+        after_help = "Examples:\n  mediabench compare results/base results/nightly-quick\n  mediabench compare base cand --alpha 0.01 --noise 0.10\n  mediabench compare results/baseline/nightly-quick results/nightly-quick --no-time\n\nWrites compare.csv and compare.md into CAND_DIR and prints the markdown (docs/compare.md\nhas the tests and thresholds). Exit codes: 0 nothing regressed, 1 a regression, 2 bad input\n(missing directories or files, different experiments), 3 a runtime failure."
+    )]
+    Compare(CompareArgs),
     /// Replay POV-Ray 3.7's random stream pixel by pixel, as a real render.
     #[command(
         after_help = "Examples:\n  mediabench replay absemit --set method=1 --set samples=1 --pixels 64x64 --out absemit.png\n  mediabench replay spot1soft --profile pov-3.8 --pixels 32x16 --out px.csv\n  mediabench replay my-scene.toml --pov-version 3.1 --pixels 64x64"
@@ -65,6 +71,36 @@ pub enum Command {
         after_help = "Examples:\n  mediabench reference\n  mediabench reference absemit spot8 --profile pov-3.6.1"
     )]
     Reference(ReferenceArgs),
+}
+
+/// `mediabench compare BASE_DIR CAND_DIR`.
+#[derive(Args, Debug)]
+pub struct CompareArgs {
+    /// The baseline results directory.
+    #[arg(value_name = "BASE_DIR")]
+    pub base: PathBuf,
+    /// The candidate results directory; compare.csv and compare.md are
+    /// written into it.
+    #[arg(value_name = "CAND_DIR")]
+    pub cand: PathBuf,
+    /// Family-wise significance level (Holm's correction over every cell ×
+    /// metric).
+    #[arg(long, default_value_t = 0.05)]
+    pub alpha: f64,
+    /// Noise threshold: a change counts only when |cand − base|/|base|
+    /// exceeds it.
+    #[arg(long, default_value_t = 0.05)]
+    pub noise: f64,
+    /// Noise threshold for time per ray (default: --noise).
+    #[arg(long = "time-noise")]
+    pub time_noise: Option<f64>,
+    /// Smallest change of relative RMSE or relative bias (in units of the
+    /// truth) that counts; below it errors are at rounding level.
+    #[arg(long = "error-floor", default_value_t = 1e-6)]
+    pub error_floor: f64,
+    /// Leave time per ray out (for a baseline from another machine).
+    #[arg(long = "no-time")]
+    pub no_time: bool,
 }
 
 /// Options shared by commands that build one method configuration.
@@ -169,6 +205,26 @@ pub struct RunArgs {
     /// e.g. 2/4; combine the parts with `mediabench merge`.
     #[arg(long, value_name = "I/N")]
     pub shard: Option<String>,
+    /// After the run, compare its results with this baseline results
+    /// directory (as `mediabench compare DIR OUT`); exit 1 on a regression.
+    #[arg(long, value_name = "DIR")]
+    pub baseline: Option<PathBuf>,
+    /// With --baseline: family-wise significance level (default 0.05).
+    #[arg(long, requires = "baseline")]
+    pub alpha: Option<f64>,
+    /// With --baseline: noise threshold on the relative change (default 0.05).
+    #[arg(long, requires = "baseline")]
+    pub noise: Option<f64>,
+    /// With --baseline: noise threshold for time per ray (default: --noise).
+    #[arg(long = "time-noise", requires = "baseline")]
+    pub time_noise: Option<f64>,
+    /// With --baseline: smallest change of the relative error metrics that
+    /// counts (default 1e-6).
+    #[arg(long = "error-floor", requires = "baseline")]
+    pub error_floor: Option<f64>,
+    /// With --baseline: leave time per ray out of the comparison.
+    #[arg(long = "no-time", requires = "baseline")]
+    pub no_time: bool,
 }
 
 #[cfg(test)]

@@ -167,9 +167,11 @@ pub fn run(
     let m = Manifest {
         mediabench_version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: manifest::git_commit(),
+        build_id: manifest::build_id(),
         experiment: plan.experiment.name.clone(),
         experiment_source: plan.experiment.source.clone(),
         experiment_hash: plan.experiment.file_hash.clone(),
+        plan_hash: Some(plan.experiment.plan_hash()),
         master_seed: plan.experiment.seed,
         trials_per_cell: plan.experiment.trials,
         batches_per_cell: plan.experiment.batches,

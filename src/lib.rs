@@ -5,6 +5,7 @@
 //! summaries → outputs. [`sampling`] is the core that every figure
 //! measures; it knows nothing of reports.
 pub mod color;
+pub mod compare;
 pub mod driver;
 pub mod error;
 pub mod experiment;

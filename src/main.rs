@@ -17,12 +17,15 @@ fn main() -> ExitCode {
             return ExitCode::from(code);
         }
     };
-    match commands::dispatch(cli.command) {
-        Ok(code) => ExitCode::from(code),
-        Err(e) => {
+    // A panic is a runtime failure (exit 3), never the 1 that only
+    // compare's verdict may return; the default hook has printed it.
+    match std::panic::catch_unwind(|| commands::dispatch(cli.command)) {
+        Ok(Ok(code)) => ExitCode::from(code),
+        Ok(Err(e)) => {
             let code = commands::exit_code(&e);
             let _ = writeln!(std::io::stderr(), "error: {e:#}");
             ExitCode::from(code)
         }
+        Err(_) => ExitCode::from(3),
     }
 }

@@ -125,11 +125,21 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
             || m.mediabench_version != first.mediabench_version
             || m.master_seed != first.master_seed
             || m.trials_per_cell != first.trials_per_cell
+            || m.plan_hash != first.plan_hash
         {
             return Err(MergeError::Input(format!(
-                "{} does not belong with {}: shards must come from one experiment, seed, trials and mediabench version",
+                "{} does not belong with {}: shards must come from one experiment, with the same overrides (seed, trials, profile, scenes) and mediabench version",
                 s.dir.display(),
                 shards[0].dir.display()
+            )));
+        }
+        if m.build_id != first.build_id {
+            return Err(MergeError::Input(format!(
+                "{} ran build {} but {} ran build {}: every shard must run the same binary (build once, copy it to every machine)",
+                s.dir.display(),
+                m.build_id.as_deref().unwrap_or("unknown"),
+                shards[0].dir.display(),
+                first.build_id.as_deref().unwrap_or("unknown")
             )));
         }
     }

@@ -1,5 +1,6 @@
 //! One function per subcommand. Each returns the exit code on success.
 
+mod compare;
 mod defaults;
 mod list;
 mod reference;
@@ -16,6 +17,7 @@ use mediabench::sampling::MethodConfig;
 pub fn dispatch(cmd: Command) -> Result<u8> {
     match cmd {
         Command::Run(a) => run::run(a),
+        Command::Compare(a) => compare::run(a),
         Command::Replay(a) => replay::run(a),
         Command::Defaults(a) => defaults::run(a),
         Command::List { what } => list::run(&what),

@@ -2,6 +2,7 @@
 
 use crate::cli::RunArgs;
 use anyhow::{Context, Result};
+use mediabench::compare::Options;
 use mediabench::driver::{self, DriverOptions, ReferenceTruths};
 use mediabench::error::BadInput;
 use mediabench::experiment::{self, Experiment, Shard};
@@ -47,6 +48,10 @@ pub fn run(a: RunArgs) -> Result<u8> {
     if let Some(0) = a.trials {
         return Err(BadInput("--trials must be at least 1".into()).into());
     }
+    let gate = match &a.baseline {
+        None => None,
+        Some(dir) => Some((dir.clone(), gate_options(&a, exps.len(), shard)?)),
+    };
     for e in &mut exps {
         if let Some(s) = a.seed {
             e.seed = s;
@@ -66,6 +71,15 @@ pub fn run(a: RunArgs) -> Result<u8> {
             .clone()
             .unwrap_or_else(|| PathBuf::from("results").join(&e.name));
         let name = e.name.clone();
+        if let Some((base, _)) = &gate {
+            if same_dir(base, &out) {
+                return Err(BadInput(format!(
+                    "--baseline {} is the output directory: the run would replace the baseline; give another --out",
+                    base.display()
+                ))
+                .into());
+            }
+        }
         let o = driver::run(
             e,
             &truths,
@@ -85,6 +99,52 @@ pub fn run(a: RunArgs) -> Result<u8> {
             o.manifest.wall_seconds,
             o.dir.display()
         );
+        if let Some((base, opts)) = &gate {
+            return super::compare::gate(base, &o.dir, opts);
+        }
     }
     Ok(0)
+}
+
+/// True when `a` and `b` name the same directory.
+fn same_dir(a: &std::path::Path, b: &std::path::Path) -> bool {
+    match (a.canonicalize(), b.canonicalize()) {
+        (Ok(x), Ok(y)) => x == y,
+        _ => a == b,
+    }
+}
+
+/// The comparison `--baseline` asks for, checked before the run so that a
+/// mistyped directory does not cost a whole run.
+fn gate_options(a: &RunArgs, experiments: usize, shard: Option<Shard>) -> Result<Options> {
+    let dir = a.baseline.as_deref().expect("called with --baseline");
+    if experiments > 1 {
+        return Err(BadInput("--baseline takes one experiment".into()).into());
+    }
+    if shard.is_some() {
+        return Err(BadInput(
+            "--baseline compares whole runs: run the shards, `mediabench merge` them, then `mediabench compare`".into(),
+        )
+        .into());
+    }
+    let summary = dir.join(mediabench::compare::load::SUMMARY);
+    if !summary.is_file() {
+        return Err(BadInput(format!(
+            "--baseline {}: not a results directory (no {})",
+            dir.display(),
+            summary.display()
+        ))
+        .into());
+    }
+    let defaults = Options::default();
+    let noise = a.noise.unwrap_or(defaults.noise);
+    let opts = Options {
+        alpha: a.alpha.unwrap_or(defaults.alpha),
+        noise,
+        time_noise: a.time_noise.unwrap_or(noise),
+        error_floor: a.error_floor.unwrap_or(defaults.error_floor),
+        time: !a.no_time,
+    };
+    opts.check().map_err(BadInput)?;
+    Ok(opts)
 }

@@ -563,6 +563,23 @@ impl Experiment {
         Experiment::parse(&shown, &text, &dir, &stem)
     }
 
+    /// A hash of the experiment as it will run, after command-line
+    /// overrides: seed, trials, batches, sample cap, every scene's
+    /// definition and every configuration (not the file's path or text).
+    pub fn plan_hash(&self) -> String {
+        text_hash(&format!(
+            "{:?}",
+            (
+                self.seed,
+                self.trials,
+                self.batches,
+                self.max_samples_per_ray,
+                &self.scenes,
+                &self.configs
+            )
+        ))
+    }
+
     /// Substitutes `profile` in every configuration; labels stay, so runs
     /// under two profiles have the same cells.
     pub fn substitute_profile(&mut self, profile: ProfileId) {

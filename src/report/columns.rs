@@ -322,6 +322,86 @@ pub const TRIALS: &[Column] = &[
     col("draws", Always, "count", "uniform numbers drawn"),
 ];
 
+/// compare.csv: written by `mediabench compare` (and `run --baseline`)
+/// into the candidate directory; one row per cell × metric.
+pub const COMPARE: &[Column] = &[
+    col("cell", Always, "", "scene/label"),
+    col(
+        "metric",
+        Always,
+        "",
+        "rmse, bias, samples, nonfinite (only when a side has non-finite trials), time, coverage:M for coverage.csv's measure M (only when both sides have coverage.csv), or cell (a cell that is not comparable: on one side only, run on one side only, or rejected on both)",
+    ),
+    col(
+        "channel",
+        Always,
+        "",
+        "r, g or b: the channel bias was tested on (the most significant) or the coverage row's channel; empty when pooled over channels",
+    ),
+    col(
+        "base",
+        Always,
+        "(metric)",
+        "the baseline's value: rmse √(mean over trials of the mean over channels of sq_err/truth²); bias mean over channels of abs(bias/truth); samples mean view-ray samples per ray; nonfinite share of non-finite trials; time median over batches of ns per ray; coverage covered/events (absolute forms where every truth channel is 0)",
+    ),
+    col("cand", Always, "(metric)", "the candidate's value, as for base"),
+    col(
+        "change",
+        Always,
+        "1",
+        "relative change (cand − base)/abs(base); inf from a zero base",
+    ),
+    col(
+        "p_value",
+        Always,
+        "1",
+        "two-sided p-value of the test; for bias the smallest channel p times the number of distinct channels; 0 or 1 for an exact comparison; empty when not tested",
+    ),
+    col(
+        "p_adjusted",
+        Always,
+        "1",
+        "Holm-adjusted p-value over every tested cell × metric of the comparison (exact comparisons keep their 0 or 1)",
+    ),
+    col(
+        "verdict",
+        Always,
+        "",
+        "regressed or improved (p_adjusted < alpha, abs(change) > noise, in the worse or better direction), unchanged, only-base or only-cand",
+    ),
+    col(
+        "test",
+        Always,
+        "",
+        "mann-whitney, welch, two-proportion, exact (zero variance on both sides), or empty when not tested",
+    ),
+    col(
+        "effect",
+        Always,
+        "1",
+        "standardised effect, positive when the candidate is larger: rank-biserial correlation (mann-whitney), Cohen's d (welch), Cohen's h (two-proportion); empty for exact",
+    ),
+    col(
+        "direction",
+        Always,
+        "",
+        "worse, better or neutral: rmse, abs(bias), samples, nonfinite and time are worse when larger, coverage when further below its nominal confidence",
+    ),
+    col(
+        "n_base",
+        Always,
+        "count",
+        "values the base side contributed: finite trials, trials, timing batches or coverage events",
+    ),
+    col("n_cand", Always, "count", "as n_base, for the candidate"),
+    col(
+        "note",
+        Always,
+        "",
+        "why a row was not tested or is not comparable, and other remarks",
+    ),
+];
+
 /// The files and their columns, in the order docs/columns.md lists them.
 pub const FILES: &[(&str, &[Column], &str)] = &[
     (
@@ -348,6 +428,11 @@ pub const FILES: &[(&str, &[Column], &str)] = &[
         "trials.csv",
         TRIALS,
         "with --raw only: one row per trial; deterministic",
+    ),
+    (
+        "compare.csv",
+        COMPARE,
+        "written by `mediabench compare BASE CAND` (and `run --baseline`) into CAND: one row per cell × metric, cells in the candidate's order, then cells only in the base; see docs/compare.md",
     ),
 ];
 
@@ -376,7 +461,7 @@ pub fn markdown() -> String {
                 "| `{}` | {} | {}{} |\n",
                 c.name,
                 c.unit,
-                meaning,
+                meaning.replace('|', "\\|"),
                 c.group.note()
             ));
         }

@@ -17,9 +17,18 @@ pub struct Phases {
 pub struct Manifest {
     pub mediabench_version: String,
     pub git_commit: Option<String>,
+    /// A hash of the executable that ran (see [`build_id`]): shards merge
+    /// only when they ran the same build.
+    #[serde(default)]
+    pub build_id: Option<String>,
     pub experiment: String,
     pub experiment_source: String,
     pub experiment_hash: String,
+    /// A hash of the experiment as run, after command-line overrides
+    /// (`--profile`, `--scenes`, `--trials`, `--seed`): shards merge only
+    /// when they ran the same cells.
+    #[serde(default)]
+    pub plan_hash: Option<String>,
     pub master_seed: u64,
     pub trials_per_cell: usize,
     pub batches_per_cell: usize,
@@ -56,6 +65,27 @@ pub fn git_commit() -> Option<String> {
         .success()
         .then(|| String::from_utf8_lossy(&out.stdout).trim().to_string())
         .filter(|s| !s.is_empty())
+}
+
+/// A hash of this process's executable (64-bit words folded with
+/// SplitMix64's multipliers), computed once: two runs have the same
+/// build id exactly when they ran byte-identical binaries.
+pub fn build_id() -> Option<String> {
+    static ID: std::sync::OnceLock<Option<String>> = std::sync::OnceLock::new();
+    ID.get_or_init(|| {
+        let bytes = std::fs::read(std::env::current_exe().ok()?).ok()?;
+        let mut h: u64 = 0x9E37_79B9_7F4A_7C15 ^ bytes.len() as u64;
+        let mut chunks = bytes.chunks_exact(8);
+        for c in &mut chunks {
+            let w = u64::from_le_bytes(c.try_into().expect("8 bytes"));
+            h = (h ^ w).wrapping_mul(0xBF58_476D_1CE4_E5B9).rotate_left(31);
+        }
+        for &b in chunks.remainder() {
+            h = (h ^ b as u64).wrapping_mul(0x94D0_49BB_1331_11EB);
+        }
+        Some(format!("{h:016x}"))
+    })
+    .clone()
 }
 
 /// The host name.

@@ -1,0 +1,446 @@
+//! Loading one results directory for a comparison.
+//!
+//! compare reads only summary.csv, trial-errors.csv, timing.csv and, when
+//! present, coverage.csv; nothing depends on `--raw` (trials.csv). A
+//! manifest.json, when present, is read for the experiment name, the shard
+//! and the host, and only to check that two directories belong together.
+
+use super::CompareError;
+use std::collections::HashMap;
+use std::path::{Path, PathBuf};
+
+/// One row of coverage.csv: how often an interval covered the truth.
+#[derive(Clone, Debug, PartialEq)]
+pub struct CoverageRow {
+    /// What was covered (the coverage table's `measure`).
+    pub measure: String,
+    /// The channel (`r`, `g`, `b` or as the table names it).
+    pub channel: String,
+    /// Events counted.
+    pub events: u64,
+    /// Events whose interval covered the truth.
+    pub covered: u64,
+    /// The nominal coverage (the table's `confidence`).
+    pub confidence: f64,
+}
+
+/// Everything compare needs of one cell.
+#[derive(Clone, Debug, Default)]
+pub struct CellData {
+    /// `scene/label`.
+    pub id: String,
+    /// summary.csv's `method` (empty when rejected).
+    pub method: String,
+    /// `ok`, `rejected`, `failed`.
+    pub status: String,
+    /// summary.csv's `message`.
+    pub message: String,
+    /// Trials run.
+    pub trials: u64,
+    /// Trials with a non-finite estimate.
+    pub nonfinite: u64,
+    /// Truth per channel.
+    pub truth: [Option<f64>; 3],
+    /// Bias (mean − truth) per channel.
+    pub bias: [Option<f64>; 3],
+    /// Standard deviation of the estimates per channel.
+    pub std: [Option<f64>; 3],
+    /// Per finite trial: the squared error pooled over channels,
+    /// mean over channels of sq_err/truth² (see [`CellData::relative`]).
+    pub pooled_sq_err: Vec<f64>,
+    /// True when [`CellData::pooled_sq_err`] is relative (some truth
+    /// channel is non-zero); false when it is the absolute squared error
+    /// averaged over channels (every truth channel is 0).
+    pub relative: bool,
+    /// View-ray media samples of every trial.
+    pub samples: Vec<u64>,
+    /// timing.csv's `batch_ns_per_ray`, when the cell has a timing row.
+    pub batch_ns: Option<Vec<f64>>,
+    /// coverage.csv's rows of this cell.
+    pub coverage: Vec<CoverageRow>,
+}
+
+impl CellData {
+    /// True when the cell ran (status `ok`).
+    pub fn ran(&self) -> bool {
+        self.status == "ok"
+    }
+}
+
+/// What manifest.json says, as far as compare cares.
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct ManifestInfo {
+    pub experiment: Option<String>,
+    pub shard: Option<String>,
+    pub host: Option<String>,
+}
+
+/// One loaded results directory.
+#[derive(Clone, Debug)]
+pub struct ResultsDir {
+    pub dir: PathBuf,
+    /// Cells in summary.csv order.
+    pub cells: Vec<CellData>,
+    /// Cell id → position in `cells`.
+    pub index: HashMap<String, usize>,
+    /// True when the directory has a coverage.csv.
+    pub has_coverage: bool,
+    /// manifest.json, when present.
+    pub manifest: Option<ManifestInfo>,
+}
+
+impl ResultsDir {
+    /// The cell with id `id`.
+    pub fn get(&self, id: &str) -> Option<&CellData> {
+        self.index.get(id).map(|&i| &self.cells[i])
+    }
+}
+
+/// File names compare reads.
+pub const SUMMARY: &str = crate::report::layout::SUMMARY;
+pub const TRIAL_ERRORS: &str = crate::report::layout::TRIAL_ERRORS;
+pub const TIMING: &str = crate::report::layout::TIMING;
+pub const COVERAGE: &str = crate::report::layout::COVERAGE;
+pub const MANIFEST: &str = crate::report::layout::MANIFEST;
+
+fn bad(msg: String) -> CompareError {
+    CompareError::Input(msg)
+}
+
+/// A CSV table with named columns.
+struct Table {
+    path: PathBuf,
+    headers: csv::StringRecord,
+    reader: csv::Reader<std::fs::File>,
+}
+
+impl Table {
+    fn open(path: &Path) -> Result<Table, CompareError> {
+        let file = std::fs::File::open(path).map_err(|e| {
+            if e.kind() == std::io::ErrorKind::NotFound {
+                bad(format!("{}: no such file", path.display()))
+            } else {
+                CompareError::Io {
+                    path: path.to_path_buf(),
+                    source: e,
+                }
+            }
+        })?;
+        let mut reader = csv::Reader::from_reader(file);
+        let headers = reader
+            .headers()
+            .map_err(|e| bad(format!("{}: cannot read the header: {e}", path.display())))?
+            .clone();
+        Ok(Table {
+            path: path.to_path_buf(),
+            headers,
+            reader,
+        })
+    }
+
+    /// The position of a required column.
+    fn col(&self, name: &str) -> Result<usize, CompareError> {
+        self.headers.iter().position(|h| h == name).ok_or_else(|| {
+            bad(format!(
+                "{}: no column `{name}` (not a mediabench results file?)",
+                self.path.display()
+            ))
+        })
+    }
+
+    /// Every record, with its line number.
+    fn records(&mut self) -> Result<Vec<(u64, csv::StringRecord)>, CompareError> {
+        let mut out = Vec::new();
+        for rec in self.reader.records() {
+            let rec = rec.map_err(|e| bad(format!("{}: {e}", self.path.display())))?;
+            let line = rec.position().map(|p| p.line()).unwrap_or(0);
+            out.push((line, rec));
+        }
+        Ok(out)
+    }
+}
+
+/// Parses an optional number (empty → None).
+fn opt_num(path: &Path, line: u64, col: &str, text: &str) -> Result<Option<f64>, CompareError> {
+    if text.is_empty() {
+        return Ok(None);
+    }
+    text.parse::<f64>().map(Some).map_err(|_| {
+        bad(format!(
+            "{}:{line}: column `{col}`: `{text}` is not a number",
+            path.display()
+        ))
+    })
+}
+
+/// Parses a required count.
+fn count(path: &Path, line: u64, col: &str, text: &str) -> Result<u64, CompareError> {
+    text.parse::<u64>().map_err(|_| {
+        bad(format!(
+            "{}:{line}: column `{col}`: `{text}` is not a count",
+            path.display()
+        ))
+    })
+}
+
+const CH: [&str; 3] = ["r", "g", "b"];
+
+/// Loads the results directory `dir`.
+pub fn load(dir: &Path) -> Result<ResultsDir, CompareError> {
+    if !dir.is_dir() {
+        return Err(bad(format!("{}: no such results directory", dir.display())));
+    }
+    let mut out = ResultsDir {
+        dir: dir.to_path_buf(),
+        cells: Vec::new(),
+        index: HashMap::new(),
+        has_coverage: false,
+        manifest: read_manifest(&dir.join(MANIFEST))?,
+    };
+    read_summary(&dir.join(SUMMARY), &mut out)?;
+    read_trial_errors(&dir.join(TRIAL_ERRORS), &mut out)?;
+    read_timing(&dir.join(TIMING), &mut out)?;
+    let cov = dir.join(COVERAGE);
+    if cov.exists() {
+        read_coverage(&cov, &mut out)?;
+        out.has_coverage = true;
+    }
+    Ok(out)
+}
+
+fn read_manifest(path: &Path) -> Result<Option<ManifestInfo>, CompareError> {
+    let text = match std::fs::read_to_string(path) {
+        Ok(t) => t,
+        Err(e) if e.kind() == std::io::ErrorKind::NotFound => return Ok(None),
+        Err(e) => {
+            return Err(CompareError::Io {
+                path: path.to_path_buf(),
+                source: e,
+            })
+        }
+    };
+    let v: serde_json::Value = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("{}: not JSON: {e}", path.display())))?;
+    let s = |k: &str| v.get(k).and_then(|x| x.as_str()).map(str::to_string);
+    Ok(Some(ManifestInfo {
+        experiment: s("experiment"),
+        shard: s("shard"),
+        host: s("host"),
+    }))
+}
+
+fn read_summary(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
+    let mut t = Table::open(path)?;
+    let cell = t.col("cell")?;
+    let status = t.col("status")?;
+    let method = t.col("method")?;
+    let message = t.col("message")?;
+    let trials = t.col("trials")?;
+    let nonfinite = t.col("nonfinite")?;
+    let mut truth = [0; 3];
+    let mut bias = [0; 3];
+    let mut std = [0; 3];
+    for c in 0..3 {
+        truth[c] = t.col(&format!("truth_{}", CH[c]))?;
+        bias[c] = t.col(&format!("bias_{}", CH[c]))?;
+        std[c] = t.col(&format!("std_{}", CH[c]))?;
+    }
+    for (line, rec) in t.records()? {
+        let get = |i: usize| rec.get(i).unwrap_or("");
+        let id = get(cell).to_string();
+        if out.index.contains_key(&id) {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` appears twice",
+                path.display()
+            )));
+        }
+        let mut d = CellData {
+            id: id.clone(),
+            method: get(method).to_string(),
+            status: get(status).to_string(),
+            message: get(message).to_string(),
+            ..Default::default()
+        };
+        if d.ran() {
+            d.trials = count(path, line, "trials", get(trials))?;
+            d.nonfinite = count(path, line, "nonfinite", get(nonfinite))?;
+            for c in 0..3 {
+                let name = |p: &str| format!("{p}_{}", CH[c]);
+                d.truth[c] = opt_num(path, line, &name("truth"), get(truth[c]))?;
+                d.bias[c] = opt_num(path, line, &name("bias"), get(bias[c]))?;
+                d.std[c] = opt_num(path, line, &name("std"), get(std[c]))?;
+            }
+            if d.truth.iter().any(Option::is_none) {
+                return Err(bad(format!(
+                    "{}:{line}: cell `{id}` ran but has no truth",
+                    path.display()
+                )));
+            }
+            d.relative = d.truth.iter().flatten().any(|&x| x != 0.0);
+        }
+        out.index.insert(id, out.cells.len());
+        out.cells.push(d);
+    }
+    Ok(())
+}
+
+fn read_trial_errors(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
+    let mut t = Table::open(path)?;
+    let cell = t.col("cell")?;
+    let samples = t.col("samples")?;
+    let sq: Vec<usize> = CH
+        .iter()
+        .map(|c| t.col(&format!("sq_err_{c}")))
+        .collect::<Result<_, _>>()?;
+    for (line, rec) in t.records()? {
+        let get = |i: usize| rec.get(i).unwrap_or("");
+        let id = get(cell);
+        let Some(&k) = out.index.get(id) else {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` is not in summary.csv",
+                path.display()
+            )));
+        };
+        let d = &mut out.cells[k];
+        if !d.ran() {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` has trials but summary.csv says it is {}",
+                path.display(),
+                d.status
+            )));
+        }
+        d.samples.push(count(path, line, "samples", get(samples))?);
+        let mut e = [None; 3];
+        for c in 0..3 {
+            e[c] = opt_num(path, line, &format!("sq_err_{}", CH[c]), get(sq[c]))?;
+        }
+        if e.iter().all(Option::is_some) {
+            d.pooled_sq_err
+                .push(pool(&e.map(Option::unwrap), &d.truth, d.relative));
+        }
+    }
+    for d in &out.cells {
+        if d.ran() && d.samples.len() as u64 != d.trials {
+            return Err(bad(format!(
+                "{}: cell `{}` has {} trials, summary.csv says {}",
+                path.display(),
+                d.id,
+                d.samples.len(),
+                d.trials
+            )));
+        }
+    }
+    Ok(())
+}
+
+/// One trial's squared error pooled over channels: the mean over channels
+/// with a non-zero truth of sq_err/truth², or, when every truth channel is
+/// 0, the mean absolute squared error.
+pub fn pool(sq: &[f64; 3], truth: &[Option<f64>; 3], relative: bool) -> f64 {
+    if !relative {
+        return sq.iter().sum::<f64>() / 3.0;
+    }
+    let mut sum = 0.0;
+    let mut k = 0;
+    for c in 0..3 {
+        let t = truth[c].unwrap_or(0.0);
+        if t != 0.0 {
+            sum += sq[c] / (t * t);
+            k += 1;
+        }
+    }
+    sum / k as f64
+}
+
+fn read_timing(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
+    let mut t = Table::open(path)?;
+    let cell = t.col("cell")?;
+    let batches = t.col("batch_ns_per_ray")?;
+    for (line, rec) in t.records()? {
+        let get = |i: usize| rec.get(i).unwrap_or("");
+        let id = get(cell);
+        let Some(&k) = out.index.get(id) else {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` is not in summary.csv",
+                path.display()
+            )));
+        };
+        let text = get(batches);
+        let v = if text.is_empty() {
+            Vec::new()
+        } else {
+            text.split(';')
+                .map(|x| {
+                    opt_num(path, line, "batch_ns_per_ray", x)
+                        .map(|o| o.unwrap_or(f64::NAN))
+                        .and_then(|v| {
+                            if v.is_finite() {
+                                Ok(v)
+                            } else {
+                                Err(bad(format!(
+                                    "{}:{line}: column `batch_ns_per_ray`: `{x}` is not a finite time",
+                                    path.display()
+                                )))
+                            }
+                        })
+                })
+                .collect::<Result<Vec<f64>, _>>()?
+        };
+        out.cells[k].batch_ns = Some(v);
+    }
+    Ok(())
+}
+
+fn read_coverage(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
+    let mut t = Table::open(path)?;
+    let cell = t.col("cell")?;
+    let measure = t.col("measure")?;
+    let channel = t.col("channel")?;
+    let events = t.col("events")?;
+    let covered = t.col("covered")?;
+    let confidence = t.col("confidence")?;
+    for (line, rec) in t.records()? {
+        let get = |i: usize| rec.get(i).unwrap_or("");
+        let id = get(cell);
+        let Some(&k) = out.index.get(id) else {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` is not in summary.csv",
+                path.display()
+            )));
+        };
+        let row = CoverageRow {
+            measure: get(measure).to_string(),
+            channel: get(channel).to_string(),
+            events: count(path, line, "events", get(events))?,
+            covered: count(path, line, "covered", get(covered))?,
+            confidence: opt_num(path, line, "confidence", get(confidence))?.ok_or_else(|| {
+                bad(format!(
+                    "{}:{line}: column `confidence` is empty",
+                    path.display()
+                ))
+            })?,
+        };
+        if row.covered > row.events {
+            return Err(bad(format!(
+                "{}:{line}: covered {} exceeds events {}",
+                path.display(),
+                row.covered,
+                row.events
+            )));
+        }
+        let d = &mut out.cells[k];
+        if d.coverage
+            .iter()
+            .any(|r| r.measure == row.measure && r.channel == row.channel)
+        {
+            return Err(bad(format!(
+                "{}:{line}: cell `{id}` has two rows for measure `{}` channel `{}`",
+                path.display(),
+                row.measure,
+                row.channel
+            )));
+        }
+        d.coverage.push(row);
+    }
+    Ok(())
+}

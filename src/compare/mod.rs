@@ -1,0 +1,343 @@
+//! Comparing a candidate results directory with a baseline: which cells
+//! got more or less accurate, slower or faster, better or worse covered.
+//!
+//! load both directories ([`load`]) → per cell present on both sides, one
+//! row per metric with its test ([`metrics`], [`hypothesis`]) → Holm's
+//! correction over the family and criterion's rule ([`verdict`]) →
+//! compare.csv and compare.md ([`output`]). docs/compare.md has the
+//! choices and formulas.
+//!
+//! Cells on one side only are rows with verdict only-base or only-cand;
+//! none is dropped. Only the verdict path sets the exit status 1: a
+//! failure to load is [`CompareError::Input`] (exit 2) or
+//! [`CompareError::Io`] (exit 3).
+
+pub mod hypothesis;
+pub mod load;
+pub mod metrics;
+pub mod output;
+pub mod verdict;
+
+use load::ResultsDir;
+use std::path::{Path, PathBuf};
+
+/// Why two directories cannot be compared.
+#[derive(Debug, thiserror::Error)]
+pub enum CompareError {
+    /// Bad input: a missing directory or file, a malformed table,
+    /// directories of different experiments (exit 2).
+    #[error("{0}")]
+    Input(String),
+    /// Reading or writing failed (exit 3).
+    #[error("{path}: {source}")]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+}
+
+/// The settings of a comparison.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Options {
+    /// Family-wise significance level (Holm): 0.05 by default.
+    pub alpha: f64,
+    /// Noise threshold on the relative change |cand − base|/|base|: 0.05
+    /// (Google Benchmark compare.py's +5%) by default.
+    pub noise: f64,
+    /// The noise threshold for time per ray (the same as `noise` unless
+    /// given: timing between two runs can vary more than sampling noise).
+    pub time_noise: f64,
+    /// Smallest change of the relative error metrics (rmse, bias), in
+    /// units of the truth, that counts: 1e-6 by default. Deterministic
+    /// cells whose error is at rounding level (float32 profiles ~1e-7,
+    /// f64 ~1e-16) otherwise turn a last-digit difference (another libm,
+    /// a refined reference) into a relative change of 100%.
+    pub error_floor: f64,
+    /// Compare time per ray (off for baselines from another machine).
+    pub time: bool,
+}
+
+impl Default for Options {
+    fn default() -> Self {
+        Options {
+            alpha: 0.05,
+            noise: 0.05,
+            time_noise: 0.05,
+            error_floor: 1e-6,
+            time: true,
+        }
+    }
+}
+
+impl Options {
+    /// Checks the settings; the message names the bad one.
+    pub fn check(&self) -> Result<(), String> {
+        if !(self.alpha > 0.0 && self.alpha < 1.0) {
+            return Err(format!(
+                "--alpha {}: expected a significance level in (0, 1), e.g. 0.05",
+                self.alpha
+            ));
+        }
+        for (flag, v) in [
+            ("--noise", self.noise),
+            ("--time-noise", self.time_noise),
+            ("--error-floor", self.error_floor),
+        ] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!(
+                    "{flag} {v}: expected a relative threshold >= 0, e.g. 0.05"
+                ));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The outcome of one metric's comparison.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Hash, PartialOrd, Ord)]
+pub enum Verdict {
+    Regressed,
+    Improved,
+    Unchanged,
+    OnlyBase,
+    OnlyCand,
+}
+
+impl Verdict {
+    /// The name in compare.csv.
+    pub fn name(self) -> &'static str {
+        match self {
+            Verdict::Regressed => "regressed",
+            Verdict::Improved => "improved",
+            Verdict::Unchanged => "unchanged",
+            Verdict::OnlyBase => "only-base",
+            Verdict::OnlyCand => "only-cand",
+        }
+    }
+}
+
+/// Which test produced a row's p-value.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Test {
+    /// Not tested (see the row's note).
+    None,
+    /// Two-sided Mann–Whitney U.
+    MannWhitney,
+    /// Two-sided Welch's t.
+    Welch,
+    /// Two-sided pooled two-proportion z test.
+    TwoProportion,
+    /// Zero variance on both sides: compared exactly.
+    Exact,
+}
+
+impl Test {
+    /// The name in compare.csv.
+    pub fn name(self) -> &'static str {
+        match self {
+            Test::None => "",
+            Test::MannWhitney => "mann-whitney",
+            Test::Welch => "welch",
+            Test::TwoProportion => "two-proportion",
+            Test::Exact => "exact",
+        }
+    }
+}
+
+/// Whether the candidate's value is worse than the base's.
+#[derive(Clone, Copy, Debug, PartialEq, Eq)]
+pub enum Direction {
+    Worse,
+    Better,
+    /// Neither (equal values, or coverage that moved but is not further
+    /// below nominal on either side).
+    Neutral,
+}
+
+impl Direction {
+    /// The name in compare.csv.
+    pub fn name(self) -> &'static str {
+        match self {
+            Direction::Worse => "worse",
+            Direction::Better => "better",
+            Direction::Neutral => "neutral",
+        }
+    }
+}
+
+/// One row of compare.csv: a cell × metric (× channel).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Row {
+    pub cell: String,
+    /// `rmse`, `bias`, `samples`, `nonfinite`, `time`, `coverage:<measure>`,
+    /// or `cell` for a cell that is not comparable.
+    pub metric: String,
+    /// The channel tested or reported (`r`, `g`, `b`); empty when pooled.
+    pub channel: String,
+    pub base: Option<f64>,
+    pub cand: Option<f64>,
+    /// (cand − base)/|base|.
+    pub change: Option<f64>,
+    pub p_value: Option<f64>,
+    pub p_adjusted: Option<f64>,
+    pub verdict: Verdict,
+    pub test: Test,
+    pub effect: Option<f64>,
+    pub direction: Option<Direction>,
+    pub n_base: Option<u64>,
+    pub n_cand: Option<u64>,
+    pub note: String,
+}
+
+/// A finished comparison.
+#[derive(Clone, Debug)]
+pub struct Comparison {
+    pub base_dir: PathBuf,
+    pub cand_dir: PathBuf,
+    pub options: Options,
+    /// Every row, cells in the candidate's order then base-only cells.
+    pub rows: Vec<Row>,
+    /// Tests in the Holm family.
+    pub family: usize,
+    /// Things the reader should know (hosts differ, coverage on one side).
+    pub warnings: Vec<String>,
+}
+
+/// A cell's overall verdict: regressed if any metric regressed, else
+/// improved if any improved, else only-base/only-cand, else unchanged.
+pub fn cell_verdict<'a>(rows: impl Iterator<Item = &'a Row>) -> Verdict {
+    rows.map(|r| r.verdict).min().unwrap_or(Verdict::Unchanged)
+}
+
+impl Comparison {
+    /// True when any row regressed: the gate fails (exit 1).
+    pub fn regressed(&self) -> bool {
+        self.rows.iter().any(|r| r.verdict == Verdict::Regressed)
+    }
+
+    /// Every cell with its overall verdict, in row order.
+    pub fn cells(&self) -> Vec<(&str, Verdict)> {
+        let mut out: Vec<(&str, Verdict)> = Vec::new();
+        let mut start = 0;
+        while start < self.rows.len() {
+            let cell = &self.rows[start].cell;
+            let end = start
+                + self.rows[start..]
+                    .iter()
+                    .take_while(|r| &r.cell == cell)
+                    .count();
+            out.push((cell, cell_verdict(self.rows[start..end].iter())));
+            start = end;
+        }
+        out
+    }
+}
+
+/// Compares the results in `cand` against those in `base`.
+pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, CompareError> {
+    opts.check().map_err(CompareError::Input)?;
+    let b = load::load(base)?;
+    let c = load::load(cand)?;
+    let warnings = check_pair(&b, &c, opts)?;
+    let coverage = b.has_coverage && c.has_coverage;
+
+    let mut per_cell: Vec<Vec<Row>> = Vec::new();
+    let mut pairs: Vec<(usize, usize)> = Vec::new();
+    for (ci, cc) in c.cells.iter().enumerate() {
+        match b.index.get(&cc.id) {
+            Some(&bi) if b.cells[bi].ran() && cc.ran() => {
+                pairs.push((bi, ci));
+                per_cell.push(Vec::new());
+            }
+            Some(&bi) => per_cell.push(vec![metrics::cell_row(
+                &cc.id,
+                Some(&b.cells[bi]),
+                Some(cc),
+            )]),
+            None => per_cell.push(vec![metrics::cell_row(&cc.id, None, Some(cc))]),
+        }
+    }
+    // The tests of cells on both sides, in parallel (rank tests on large
+    // trial counts are the cost).
+    let computed: Vec<Vec<Row>> = {
+        use rayon::prelude::*;
+        pairs
+            .par_iter()
+            .map(|&(bi, ci)| metrics::cell_rows(&b.cells[bi], &c.cells[ci], opts.time, coverage))
+            .collect()
+    };
+    let mut computed = computed.into_iter();
+    for (ci, cc) in c.cells.iter().enumerate() {
+        if per_cell[ci].is_empty() {
+            per_cell[ci] = computed.next().expect("one per pair");
+        }
+        debug_assert!(per_cell[ci].iter().all(|r| r.cell == cc.id));
+    }
+    let mut rows: Vec<Row> = per_cell.into_iter().flatten().collect();
+    for bc in &b.cells {
+        if c.get(&bc.id).is_none() {
+            rows.push(metrics::cell_row(&bc.id, Some(bc), None));
+        }
+    }
+    let family = verdict::decide(&mut rows, opts);
+    Ok(Comparison {
+        base_dir: base.to_path_buf(),
+        cand_dir: cand.to_path_buf(),
+        options: *opts,
+        rows,
+        family,
+        warnings,
+    })
+}
+
+/// Checks that the two directories belong together; returns warnings.
+fn check_pair(b: &ResultsDir, c: &ResultsDir, opts: &Options) -> Result<Vec<String>, CompareError> {
+    let mut warnings = Vec::new();
+    if let (Some(mb), Some(mc)) = (&b.manifest, &c.manifest) {
+        if let (Some(eb), Some(ec)) = (&mb.experiment, &mc.experiment) {
+            if eb != ec {
+                return Err(CompareError::Input(format!(
+                    "{} is experiment `{eb}` but {} is experiment `{ec}`: compare runs of one experiment",
+                    b.dir.display(),
+                    c.dir.display()
+                )));
+            }
+        }
+        if mb.shard != mc.shard {
+            let s = |x: &Option<String>| x.clone().unwrap_or_else(|| "the whole run".into());
+            return Err(CompareError::Input(format!(
+                "{} holds {} but {} holds {}: merge the shards first (mediabench merge)",
+                b.dir.display(),
+                s(&mb.shard),
+                c.dir.display(),
+                s(&mc.shard)
+            )));
+        }
+        if opts.time && mb.host != mc.host {
+            warnings.push(format!(
+                "base ran on {} and candidate on {}: time changes include the machines' difference (--no-time leaves time out)",
+                mb.host.as_deref().unwrap_or("an unknown host"),
+                mc.host.as_deref().unwrap_or("an unknown host")
+            ));
+        }
+    }
+    if !b.cells.iter().any(|x| c.get(&x.id).is_some()) {
+        return Err(CompareError::Input(format!(
+            "{} and {} have no cell in common: not runs of one experiment",
+            b.dir.display(),
+            c.dir.display()
+        )));
+    }
+    if b.has_coverage != c.has_coverage {
+        let (with, without) = if b.has_coverage {
+            ("base", "candidate")
+        } else {
+            ("candidate", "base")
+        };
+        warnings.push(format!(
+            "coverage.csv only in the {with}: coverage not compared (the {without} predates it)"
+        ));
+    }
+    Ok(warnings)
+}

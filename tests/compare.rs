@@ -1,0 +1,704 @@
+//! compare and the gate: A/A runs stay quiet at the family-wise level,
+//! an injected change (pov-3.7.0 → pov-3.8, method 3) is caught where it
+//! is and nowhere else, coverage is compared when both sides have it,
+//! every exit code, `run --baseline`, and independence from `--raw` and
+//! from sharding.
+//!
+//! Timing is real between two runs: the A/A and injected-change tests
+//! assert on the sampling metrics (rmse, bias, samples, coverage), whose
+//! data are deterministic functions of the seeds, and print what time did.
+use mediabench::compare::{self, Options, Row, Verdict};
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
+
+fn scratch(name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mediabench-compare-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+fn mb(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mediabench"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// Runs mediabench and requires success.
+fn ok(args: &[&str], dir: &Path) -> Output {
+    let o = mb(args, dir);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
+}
+
+fn code(o: &Output) -> i32 {
+    o.status.code().expect("exited")
+}
+
+/// A small quick experiment: 4 scenes (absorbing, discontinuous, two lit)
+/// × 5 configurations (method 1 with and without a stop rule, method 2
+/// with and without jitter, method 3) × 32 trials = 20 cells.
+const SMALL: &str = r#"
+name = "aa-small"
+seed = 1
+trials = 32
+[scenes]
+names = ["absemit", "stepbox", "spot1soft", "scatter_point"]
+[[configs]]
+label = "m1"
+profile = "pov-3.8"
+[configs.set]
+method = 1
+samples = 3
+[[configs]]
+label = "m1-s2,16"
+profile = "pov-3.8"
+[configs.set]
+method = 1
+samples = [2, 16]
+[[configs]]
+label = "m2"
+profile = "pov-3.8"
+[configs.set]
+method = 2
+[[configs]]
+label = "m2-j"
+profile = "corrected"
+[configs.set]
+method = 2
+jitter = 0.5
+[[configs]]
+label = "m3"
+profile = "pov-3.8"
+[configs.set]
+method = 3
+"#;
+
+fn small_experiment(d: &Path) {
+    std::fs::write(d.join("small.toml"), SMALL).unwrap();
+}
+
+/// The sampling metrics: everything but time.
+fn sampling_metric(r: &Row) -> bool {
+    r.metric != "time"
+}
+
+/// True for a regressed or improved row.
+fn flagged(r: &Row) -> bool {
+    matches!(r.verdict, Verdict::Regressed | Verdict::Improved)
+}
+
+/// The smallest k with P(Binomial(n, p) ≤ k) ≥ q.
+fn binomial_quantile(n: u64, p: f64, q: f64) -> u64 {
+    let mut cdf = 0.0;
+    let mut pmf = (1.0 - p).powi(n as i32);
+    for k in 0..=n {
+        cdf += pmf;
+        if cdf >= q {
+            return k;
+        }
+        pmf *= (n - k) as f64 / (k + 1) as f64 * p / (1.0 - p);
+    }
+    n
+}
+
+/// What `pairs` A/A comparisons found.
+struct AaResult {
+    pairs: usize,
+    /// Pairs with any false regression in a sampling metric.
+    runs_with_regression: usize,
+    /// Pairs with any flag (regressed or improved) in a sampling metric.
+    runs_with_flag: usize,
+    /// Sampling-metric rows tested statistically, and how many flagged.
+    tested: usize,
+    flagged: usize,
+    /// The flagged sampling rows: pair, cell, metric, verdict.
+    flags: Vec<String>,
+    /// Pairs with any time regression, and time rows flagged.
+    runs_with_time_regression: usize,
+    time_flagged: usize,
+    time_rows: usize,
+}
+
+/// Runs the small experiment under seeds 2i and 2i+1 for i in 0..pairs
+/// and compares each pair (base 2i, candidate 2i+1) at the defaults.
+fn aa(d: &Path, pairs: usize) -> AaResult {
+    small_experiment(d);
+    let mut res = AaResult {
+        pairs,
+        runs_with_regression: 0,
+        runs_with_flag: 0,
+        tested: 0,
+        flagged: 0,
+        flags: Vec::new(),
+        runs_with_time_regression: 0,
+        time_flagged: 0,
+        time_rows: 0,
+    };
+    for i in 0..pairs {
+        let (a, b) = (format!("a{i}"), format!("b{i}"));
+        for (out, seed) in [(&a, 2 * i), (&b, 2 * i + 1)] {
+            ok(
+                &[
+                    "run",
+                    "small.toml",
+                    "--seed",
+                    &(1000 + seed).to_string(),
+                    "--out",
+                    out,
+                ],
+                d,
+            );
+        }
+        let c = compare::compare(&d.join(&a), &d.join(&b), &Options::default()).unwrap();
+        let s: Vec<&Row> = c.rows.iter().filter(|r| sampling_metric(r)).collect();
+        res.tested += s.iter().filter(|r| compare::verdict::in_family(r)).count();
+        res.flagged += s.iter().filter(|r| flagged(r)).count();
+        res.flags.extend(s.iter().filter(|r| flagged(r)).map(|r| {
+            format!(
+                "pair {i}: {} {} {} (p_adj {:?})",
+                r.cell,
+                r.metric,
+                r.verdict.name(),
+                r.p_adjusted
+            )
+        }));
+        res.runs_with_flag += s.iter().any(|r| flagged(r)) as usize;
+        res.runs_with_regression += s.iter().any(|r| r.verdict == Verdict::Regressed) as usize;
+        let t: Vec<&Row> = c.rows.iter().filter(|r| r.metric == "time").collect();
+        res.time_rows += t.len();
+        res.time_flagged += t.iter().filter(|r| flagged(r)).count();
+        res.runs_with_time_regression += t.iter().any(|r| r.verdict == Verdict::Regressed) as usize;
+        // Only the candidate's files are rewritten; free the space.
+        std::fs::remove_dir_all(d.join(&a)).unwrap();
+        std::fs::remove_dir_all(d.join(&b)).unwrap();
+    }
+    eprintln!(
+        "A/A over {} pairs: {} with a false regression, {} with any flag; {} of {} sampling tests flagged; \
+         time: {} pairs with a time regression, {} of {} time rows flagged; flags: {:?}",
+        res.pairs,
+        res.runs_with_regression,
+        res.runs_with_flag,
+        res.flagged,
+        res.tested,
+        res.runs_with_time_regression,
+        res.time_flagged,
+        res.time_rows,
+        res.flags
+    );
+    res
+}
+
+/// Holm controls the family-wise error rate at α = 0.05, so a pair has a
+/// false regression with probability at most α (a regression also needs
+/// the worse direction, about half of the false flags). Over n pairs the
+/// count is at most Binomial(n, α); the bound is its 0.999 quantile, so a
+/// valid gate fails this with probability below 0.001 (the data are
+/// deterministic functions of the fixed seeds, so the outcome is fixed).
+fn check_aa(r: &AaResult) {
+    let bound = binomial_quantile(r.pairs as u64, 0.05, 0.999) as usize;
+    assert!(
+        r.runs_with_regression <= bound,
+        "{} of {} A/A pairs had a false regression (bound {bound})",
+        r.runs_with_regression,
+        r.pairs
+    );
+    let bound = binomial_quantile(r.pairs as u64, 0.05, 0.999) as usize;
+    assert!(
+        r.runs_with_flag <= bound,
+        "{} of {} A/A pairs had a false flag (bound {bound})",
+        r.runs_with_flag,
+        r.pairs
+    );
+    assert!(r.tested > 0);
+}
+
+#[test]
+fn ten_aa_pairs_flag_at_most_the_family_wise_rate() {
+    let d = scratch("aa10");
+    let r = aa(&d, 10);
+    check_aa(&r);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// The long A/A: 200 pairs (α = 0.05: expected ≤ 10 pairs with a false
+/// regression; the 0.999 bound is 21). `cargo test --release --test
+/// compare -- --ignored --nocapture` prints the counts.
+#[test]
+#[ignore]
+fn two_hundred_aa_pairs_flag_at_most_the_family_wise_rate() {
+    let d = scratch("aa200");
+    let r = aa(&d, 200);
+    check_aa(&r);
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+fn rows_of(p: &Path) -> Vec<csv::StringRecord> {
+    csv::Reader::from_path(p)
+        .unwrap()
+        .records()
+        .map(Result::unwrap)
+        .collect()
+}
+
+/// The method of every cell, from summary.csv.
+fn methods(dir: &Path) -> std::collections::HashMap<String, String> {
+    let mut r = csv::Reader::from_path(dir.join("summary.csv")).unwrap();
+    let h = r.headers().unwrap().clone();
+    let (c, m) = (
+        h.iter().position(|x| x == "cell").unwrap(),
+        h.iter().position(|x| x == "method").unwrap(),
+    );
+    r.records()
+        .map(|x| {
+            let x = x.unwrap();
+            (x[c].to_string(), x[m].to_string())
+        })
+        .collect()
+}
+
+/// trial-errors.csv's lines of each cell.
+fn trial_lines(dir: &Path) -> std::collections::HashMap<String, Vec<String>> {
+    let mut out: std::collections::HashMap<String, Vec<String>> = Default::default();
+    for rec in rows_of(&dir.join("trial-errors.csv")) {
+        out.entry(rec[0].to_string())
+            .or_default()
+            .push(rec.iter().collect::<Vec<_>>().join(","));
+    }
+    out
+}
+
+/// The small experiment plus spot8, where method 3 got worse from
+/// pov-3.7.0 to pov-3.8, so the gate must fail: inject.toml.
+fn inject_experiment(d: &Path) {
+    std::fs::write(
+        d.join("inject.toml"),
+        SMALL.replace(
+            r#"names = ["absemit", "stepbox", "spot1soft", "scatter_point"]"#,
+            r#"names = ["absemit", "stepbox", "spot1soft", "scatter_point", "spot8"]"#,
+        ),
+    )
+    .unwrap();
+}
+
+#[test]
+fn pov370_against_pov38_flags_every_method3_cell_and_no_other() {
+    let d = scratch("inject");
+    inject_experiment(&d);
+    ok(
+        &[
+            "run",
+            "inject.toml",
+            "--profile",
+            "pov-3.7.0",
+            "--out",
+            "p370",
+        ],
+        &d,
+    );
+    ok(
+        &["run", "inject.toml", "--profile", "pov-3.8", "--out", "p38"],
+        &d,
+    );
+    let (base, cand) = (d.join("p370"), d.join("p38"));
+    // The check behind the claim: method 1 and 2 cells are bit-identical
+    // between the profiles (the stop test's sign does not change them).
+    let (tb, tc) = (trial_lines(&base), trial_lines(&cand));
+    let method = methods(&cand);
+    for (cell, m) in &method {
+        if m != "3" {
+            assert_eq!(tb[cell], tc[cell], "{cell}: method {m} changed");
+        } else {
+            assert_ne!(tb[cell], tc[cell], "{cell}: method 3 did not change");
+        }
+    }
+    let o = mb(&["compare", "p370", "p38"], &d);
+    assert_eq!(code(&o), 1, "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("## Regressed"), "{text}");
+    let rows = rows_of(&cand.join("compare.csv"));
+    let (mut m3_cells, mut m3_flagged, mut time_flags) = (0, 0, Vec::new());
+    for (cell, m) in &method {
+        let mine: Vec<&csv::StringRecord> = rows.iter().filter(|r| &r[0] == cell).collect();
+        let flagged = |r: &&&csv::StringRecord| &r[8] == "regressed" || &r[8] == "improved";
+        let sampling: Vec<&&csv::StringRecord> = mine.iter().filter(|r| &r[1] != "time").collect();
+        if m == "3" {
+            m3_cells += 1;
+            // The error itself changed beyond the noise threshold.
+            assert!(
+                sampling.iter().any(|r| &r[1] == "rmse" && flagged(r)),
+                "{cell}: method 3 change not flagged: {mine:?}"
+            );
+            m3_flagged += 1;
+        } else {
+            assert!(
+                !sampling.iter().any(flagged),
+                "{cell}: method {m} flagged: {mine:?}"
+            );
+            time_flags.extend(
+                mine.iter()
+                    .filter(|r| &r[1] == "time" && flagged(r))
+                    .map(|r| format!("{} {} {}", &r[0], &r[5], &r[8])),
+            );
+        }
+    }
+    assert_eq!(m3_cells, 5);
+    eprintln!(
+        "pov-3.7.0 → pov-3.8: {m3_flagged} of {m3_cells} method-3 cells flagged; \
+         time flags in method-1/2 cells (timing noise): {time_flags:?}"
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+/// A coverage.csv row: cell, measure, channel, events, covered, confidence.
+type CoverageFixture = (&'static str, &'static str, &'static str, u64, u64, f64);
+
+/// Writes a hand-made results directory: cells with identical,
+/// deterministic data and a coverage.csv from `coverage` rows
+/// (cell, measure, channel, events, covered, confidence).
+fn fixture(dir: &Path, coverage: Option<&[CoverageFixture]>) {
+    std::fs::create_dir_all(dir).unwrap();
+    let cells = ["a/m1", "b/m1", "c/m1", "d/m1"];
+    let mut summary = String::from(
+        "cell,status,method,message,trials,nonfinite,truth_r,truth_g,truth_b,bias_r,bias_g,bias_b,std_r,std_g,std_b\n",
+    );
+    let mut errors = String::from("cell,trial,sq_err_r,sq_err_g,sq_err_b,samples\n");
+    let mut timing = String::from("cell,batch_ns_per_ray\n");
+    for c in cells {
+        summary.push_str(&format!("{c},ok,1,,4,0,1,1,1,0.1,0.1,0.1,0,0,0\n"));
+        for t in 0..4 {
+            errors.push_str(&format!("{c},{t},0.01,0.01,0.01,8\n"));
+        }
+        timing.push_str(&format!("{c},{}\n", ["100"; 10].join(";")));
+    }
+    std::fs::write(dir.join("summary.csv"), summary).unwrap();
+    std::fs::write(dir.join("trial-errors.csv"), errors).unwrap();
+    std::fs::write(dir.join("timing.csv"), timing).unwrap();
+    if let Some(rows) = coverage {
+        let mut s = String::from(
+            "cell,measure,channel,events,covered,rate,wilson_lo,wilson_hi,confidence\n",
+        );
+        for (cell, m, ch, n, x, conf) in rows {
+            // rate and the Wilson bounds are not read by compare.
+            s.push_str(&format!(
+                "{cell},{m},{ch},{n},{x},{},,,{conf}\n",
+                *x as f64 / *n as f64
+            ));
+        }
+        std::fs::write(dir.join("coverage.csv"), s).unwrap();
+    }
+}
+
+#[test]
+fn coverage_is_compared_against_nominal_when_both_sides_have_it() {
+    let d = scratch("coverage");
+    // a: 0.90 → 0.80 at nominal 0.9: further below nominal, regressed.
+    // b: 0.80 → 0.95: improved. c: 0.99 → 0.93, both above nominal: it
+    // moved (significantly, by 6%) but is not worse: unchanged. d: rows
+    // on one side only.
+    fixture(
+        &d.join("base"),
+        Some(&[
+            ("a/m1", "stop", "r", 2000, 1800, 0.9),
+            ("b/m1", "stop", "r", 2000, 1600, 0.9),
+            ("c/m1", "stop", "r", 2000, 1980, 0.9),
+            ("d/m1", "stop", "r", 100, 90, 0.9),
+        ]),
+    );
+    fixture(
+        &d.join("cand"),
+        Some(&[
+            ("a/m1", "stop", "r", 2000, 1600, 0.9),
+            ("b/m1", "stop", "r", 2000, 1900, 0.9),
+            ("c/m1", "stop", "r", 2000, 1860, 0.9),
+            ("d/m1", "interval", "r", 100, 90, 0.9),
+        ]),
+    );
+    let o = mb(&["compare", "base", "cand"], &d);
+    assert_eq!(code(&o), 1, "{}", String::from_utf8_lossy(&o.stderr));
+    let rows = rows_of(&d.join("cand/compare.csv"));
+    let get = |cell: &str, metric: &str| -> String {
+        rows.iter()
+            .find(|r| &r[0] == cell && &r[1] == metric)
+            .unwrap_or_else(|| panic!("{cell} {metric}: {rows:?}"))[8]
+            .to_string()
+    };
+    assert_eq!(get("a/m1", "coverage:stop"), "regressed");
+    assert_eq!(get("b/m1", "coverage:stop"), "improved");
+    assert_eq!(get("c/m1", "coverage:stop"), "unchanged");
+    assert_eq!(get("d/m1", "coverage:stop"), "only-base");
+    assert_eq!(get("d/m1", "coverage:interval"), "only-cand");
+    // The identical, deterministic data are exactly unchanged.
+    for m in ["rmse", "bias", "samples"] {
+        let r = rows.iter().find(|r| &r[0] == "a/m1" && &r[1] == m).unwrap();
+        assert_eq!((&r[8], &r[9], &r[6]), ("unchanged", "exact", "1"), "{m}");
+    }
+    let c = rows.iter().find(|r| &r[0] == "c/m1").unwrap();
+    assert_eq!(&c[11], "neutral");
+
+    // coverage.csv on one side only: not compared, and said so.
+    fixture(&d.join("old"), None);
+    let o = ok(&["compare", "old", "cand"], &d);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("coverage.csv only in the candidate"),
+        "{text}"
+    );
+    assert!(!std::fs::read_to_string(d.join("cand/compare.csv"))
+        .unwrap()
+        .contains("coverage:"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn exit_codes_separate_bad_input_and_failures_from_regressions() {
+    let d = scratch("exits");
+    small_experiment(&d);
+    ok(&["run", "small.toml", "--out", "a"], &d);
+    let copy = |from: &str, to: &str| {
+        let _ = std::fs::remove_dir_all(d.join(to));
+        std::fs::create_dir_all(d.join(to)).unwrap();
+        for e in std::fs::read_dir(d.join(from)).unwrap() {
+            let e = e.unwrap();
+            std::fs::copy(e.path(), d.join(to).join(e.file_name())).unwrap();
+        }
+    };
+    // The same data: nothing changed (time too: identical batches).
+    copy("a", "same");
+    let o = mb(&["compare", "a", "same"], &d);
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stdout));
+    assert!(d.join("same/compare.csv").is_file() && d.join("same/compare.md").is_file());
+    let rows = rows_of(&d.join("same/compare.csv"));
+    assert!(rows.iter().all(|r| &r[8] == "unchanged"));
+
+    let bad = |args: &[&str], needle: &str| {
+        let o = mb(args, &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(code(&o), 2, "{args:?}: {err}");
+        assert!(err.contains(needle), "{args:?}: {err}");
+    };
+    bad(
+        &["compare", "a", "nowhere"],
+        "nowhere: no such results directory",
+    );
+    copy("a", "noerr");
+    std::fs::remove_file(d.join("noerr/trial-errors.csv")).unwrap();
+    bad(&["compare", "a", "noerr"], "trial-errors.csv: no such file");
+    copy("a", "other");
+    let m = std::fs::read_to_string(d.join("other/manifest.json")).unwrap();
+    std::fs::write(
+        d.join("other/manifest.json"),
+        m.replace("\"aa-small\"", "\"something-else\""),
+    )
+    .unwrap();
+    bad(&["compare", "a", "other"], "is experiment `something-else`");
+    copy("a", "garbled");
+    let s = std::fs::read_to_string(d.join("garbled/timing.csv")).unwrap();
+    std::fs::write(d.join("garbled/timing.csv"), s.replacen(";", ";x", 1)).unwrap();
+    bad(
+        &["compare", "a", "garbled"],
+        "timing.csv:2: column `batch_ns_per_ray`",
+    );
+    bad(&["compare", "a", "same", "--alpha", "1.5"], "--alpha 1.5");
+    bad(&["compare", "a", "same", "--noise=-1"], "--noise -1");
+
+    // A runtime failure: compare.csv cannot be written (a directory is in
+    // the way). Exit 3, never 1.
+    copy("a", "blocked");
+    std::fs::create_dir_all(d.join("blocked/compare.csv/x")).unwrap();
+    let o = mb(&["compare", "a", "blocked"], &d);
+    assert_eq!(code(&o), 3, "{}", String::from_utf8_lossy(&o.stderr));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn cells_on_one_side_are_listed_never_dropped() {
+    let d = scratch("onesided");
+    small_experiment(&d);
+    ok(&["run", "small.toml", "--out", "all"], &d);
+    ok(
+        &["run", "small.toml", "--scenes", "absemit", "--out", "some"],
+        &d,
+    );
+    let o = ok(&["compare", "all", "some", "--no-time"], &d);
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(text.contains("15 only in base"), "{text}");
+    let rows = rows_of(&d.join("some/compare.csv"));
+    let only: Vec<&str> = rows
+        .iter()
+        .filter(|r| &r[8] == "only-base")
+        .map(|r| &r[0])
+        .collect();
+    assert_eq!(only.len(), 15);
+    assert!(only.contains(&"spot1soft/m3"));
+    // And the other way round.
+    let o = ok(&["compare", "some", "all", "--no-time"], &d);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("15 only in candidate"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn run_with_baseline_runs_and_gates_in_one_step() {
+    let d = scratch("baseline");
+    small_experiment(&d);
+    ok(&["run", "small.toml", "--out", "base"], &d);
+    // The same code and seed: exit 0 (time left out: it is real noise).
+    let o = mb(
+        &[
+            "run",
+            "small.toml",
+            "--baseline",
+            "base",
+            "--out",
+            "cand",
+            "--no-time",
+        ],
+        &d,
+    );
+    assert_eq!(code(&o), 0, "{}", String::from_utf8_lossy(&o.stderr));
+    assert!(String::from_utf8_lossy(&o.stdout).contains("# Comparison with baseline"));
+    assert!(d.join("cand/compare.csv").is_file());
+    // Method 3 under pov-3.7.0 against 3.8: more accurate on absemit,
+    // less on spot8, so the gate fails (exit 1).
+    inject_experiment(&d);
+    let scenes = "absemit,spot8";
+    ok(
+        &[
+            "run",
+            "inject.toml",
+            "--scenes",
+            scenes,
+            "--profile",
+            "pov-3.7.0",
+            "--out",
+            "old",
+        ],
+        &d,
+    );
+    let o = mb(
+        &[
+            "run",
+            "inject.toml",
+            "--scenes",
+            scenes,
+            "--profile",
+            "pov-3.8",
+            "--baseline",
+            "old",
+            "--out",
+            "new",
+            "--no-time",
+            "--noise",
+            "0.05",
+        ],
+        &d,
+    );
+    assert_eq!(code(&o), 1, "{}", String::from_utf8_lossy(&o.stderr));
+    let text = String::from_utf8_lossy(&o.stdout);
+    assert!(
+        text.contains("cells: 1 regressed, 1 improved, 8 unchanged"),
+        "{text}"
+    );
+    // Bad input is found before the run.
+    for (args, needle) in [
+        (
+            vec!["--baseline", "missing", "--out", "x"],
+            "not a results directory",
+        ),
+        (
+            vec!["--baseline", "base", "--shard", "1/2", "--out", "x"],
+            "merge",
+        ),
+        (
+            vec!["--baseline", "base", "--out", "base"],
+            "the output directory",
+        ),
+        (vec!["--alpha", "0.01", "--out", "x"], "--baseline"),
+    ] {
+        let mut a = vec!["run", "small.toml"];
+        a.extend(args);
+        let o = mb(&a, &d);
+        let err = String::from_utf8_lossy(&o.stderr);
+        assert_eq!(code(&o), 2, "{a:?}: {err}");
+        assert!(err.contains(needle), "{a:?}: {err}");
+        assert!(!d.join("x").exists());
+    }
+    std::fs::remove_dir_all(&d).unwrap();
+}
+
+#[test]
+fn nothing_depends_on_raw_or_on_sharding() {
+    let d = scratch("raw");
+    small_experiment(&d);
+    ok(&["run", "small.toml", "--out", "base"], &d);
+    ok(&["run", "small.toml", "--seed", "7", "--out", "plain"], &d);
+    ok(
+        &["run", "small.toml", "--seed", "7", "--raw", "--out", "raw"],
+        &d,
+    );
+    assert!(d.join("raw/trials.csv").is_file() && !d.join("plain/trials.csv").exists());
+    ok(&["compare", "base", "plain", "--no-time"], &d);
+    ok(&["compare", "base", "raw", "--no-time"], &d);
+    let read = |p: &str| std::fs::read_to_string(d.join(p)).unwrap();
+    assert_eq!(read("plain/compare.csv"), read("raw/compare.csv"));
+    // Merged shards compare with the unsharded run as unchanged; a shard
+    // alone is not comparable with a whole run.
+    for i in 1..=2 {
+        ok(
+            &[
+                "run",
+                "small.toml",
+                "--shard",
+                &format!("{i}/2"),
+                "--out",
+                &format!("s{i}"),
+            ],
+            &d,
+        );
+    }
+    ok(&["merge", "s1", "s2", "--out", "merged"], &d);
+    // merge refuses shards of different overrides or different builds.
+    ok(
+        &[
+            "run",
+            "small.toml",
+            "--shard",
+            "2/2",
+            "--profile",
+            "pov-3.7.0",
+            "--out",
+            "s2-370",
+        ],
+        &d,
+    );
+    let o = mb(&["merge", "s1", "s2-370", "--out", "bad"], &d);
+    assert_eq!(code(&o), 2);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("same overrides"));
+    let m = std::fs::read_to_string(d.join("s2/manifest.json")).unwrap();
+    let id = m
+        .lines()
+        .find(|l| l.contains("\"build_id\""))
+        .expect("the manifest names the build")
+        .to_string();
+    std::fs::write(
+        d.join("s2/manifest.json"),
+        m.replace(&id, "  \"build_id\": \"0123456789abcdef\","),
+    )
+    .unwrap();
+    let o = mb(&["merge", "s1", "s2", "--out", "bad"], &d);
+    assert_eq!(code(&o), 2);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("same binary"));
+    assert!(!d.join("bad").exists());
+    let o = ok(&["compare", "base", "merged", "--no-time"], &d);
+    assert!(String::from_utf8_lossy(&o.stdout).contains("0 regressed, 0 improved, 20 unchanged"));
+    let o = mb(&["compare", "base", "s1"], &d);
+    assert_eq!(code(&o), 2);
+    assert!(String::from_utf8_lossy(&o.stderr).contains("merge the shards first"));
+    std::fs::remove_dir_all(&d).unwrap();
+}
