@@ -702,3 +702,26 @@ fn nothing_depends_on_raw_or_on_sharding() {
     assert!(String::from_utf8_lossy(&o.stderr).contains("merge the shards first"));
     std::fs::remove_dir_all(&d).unwrap();
 }
+
+/// The committed baseline stays comparable with a fresh nightly-quick:
+/// compare may find changes (exit 0 or 1) but never bad input or a
+/// failure, so schema changes to the data files show up here, not in
+/// the nightly job.
+#[test]
+fn the_committed_baseline_stays_comparable() {
+    let d = scratch("committed");
+    let base = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("results/baseline/nightly-quick");
+    assert!(base.join("summary.csv").is_file(), "{}", base.display());
+    ok(&["run", "--out", "fresh"], &d);
+    let o = mb(
+        &["compare", base.to_str().unwrap(), "fresh", "--no-time"],
+        &d,
+    );
+    let c = code(&o);
+    assert!(
+        c == 0 || c == 1,
+        "exit {c}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    std::fs::remove_dir_all(&d).unwrap();
+}

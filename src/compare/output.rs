@@ -116,21 +116,21 @@ pub fn markdown(c: &Comparison) -> String {
     let mut out = format!(
         "# Comparison with baseline\n\n\
          - base: `{}`\n- candidate: `{}`\n\
-         - α = {} family-wise (Holm over {} tests), noise threshold {}%{}, error floor {}\n\
+         - α = {} family-wise (Holm over {} tests), noise threshold {}%, error floor {}{}\n\
          - cells: {} regressed, {} improved, {} unchanged, {} only in base, {} only in candidate\n\n",
         c.base_dir.display(),
         c.cand_dir.display(),
         c.options.alpha,
         c.family,
         100.0 * c.options.noise,
+        num(c.options.error_floor),
         if !c.options.time {
             "; time not compared".to_string()
         } else if c.options.time_noise != c.options.noise {
-            format!(" ({}% for time)", 100.0 * c.options.time_noise)
+            format!("; {}% for time", 100.0 * c.options.time_noise)
         } else {
             String::new()
         },
-        num(c.options.error_floor),
         count(Verdict::Regressed),
         count(Verdict::Improved),
         count(Verdict::Unchanged),
