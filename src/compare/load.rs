@@ -20,8 +20,8 @@ pub struct CoverageRow {
     pub events: u64,
     /// Events whose interval covered the truth.
     pub covered: u64,
-    /// The nominal coverage (the table's `confidence`).
-    pub confidence: f64,
+    /// The nominal coverage (the table's `confidence`), when given.
+    pub confidence: Option<f64>,
 }
 
 /// Everything compare needs of one cell.
@@ -408,17 +408,16 @@ fn read_coverage(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> 
                 path.display()
             )));
         };
+        // Empty counts mean the row does not apply to the cell.
+        if get(events).is_empty() || get(covered).is_empty() {
+            continue;
+        }
         let row = CoverageRow {
             measure: get(measure).to_string(),
             channel: get(channel).to_string(),
             events: count(path, line, "events", get(events))?,
             covered: count(path, line, "covered", get(covered))?,
-            confidence: opt_num(path, line, "confidence", get(confidence))?.ok_or_else(|| {
-                bad(format!(
-                    "{}:{line}: column `confidence` is empty",
-                    path.display()
-                ))
-            })?,
+            confidence: opt_num(path, line, "confidence", get(confidence))?,
         };
         if row.covered > row.events {
             return Err(bad(format!(

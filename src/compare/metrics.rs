@@ -138,10 +138,11 @@ fn rmse(b: &CellData, c: &CellData) -> Row {
     let vb = mean(eb.iter().copied()).sqrt();
     let vc = mean(ec.iter().copied()).sqrt();
     values(&mut r, vb, vc);
-    if constant(eb) && constant(ec) {
-        exact(&mut r, vb == vc);
-    } else if eb.len() < 2 || ec.len() < 2 {
+    if eb.len() < 2 || ec.len() < 2 {
+        // One trial has no variance to speak of, zero or not.
         r.note = "too few values to test".into();
+    } else if constant(eb) && constant(ec) {
+        exact(&mut r, vb == vc);
     } else {
         tested(&mut r, Test::MannWhitney, mann_whitney(eb, ec));
     }
@@ -263,7 +264,9 @@ fn samples(b: &CellData, c: &CellData) -> Row {
     let fc: Vec<f64> = c.samples.iter().map(|&x| x as f64).collect();
     let (vb, vc) = (mean(fb.iter().copied()), mean(fc.iter().copied()));
     values(&mut r, vb, vc);
-    if constant(&b.samples) && constant(&c.samples) {
+    if b.samples.len() < 2 || c.samples.len() < 2 {
+        r.note = "too few values to test".into();
+    } else if constant(&b.samples) && constant(&c.samples) {
         exact(&mut r, vb == vc);
     } else {
         tested(&mut r, Test::MannWhitney, mann_whitney(&fb, &fc));
@@ -356,11 +359,11 @@ fn coverage_rows(b: &CellData, c: &CellData) -> Vec<Row> {
                 if cb.events == 0 || cc.events == 0 {
                     r.cand = Some(vc).filter(|x| x.is_finite());
                     r.note = "no events on one side".into();
-                } else {
+                } else if let (Some(nb), Some(nc)) = (cb.confidence, cc.confidence) {
                     r.base = Some(vb);
                     r.cand = Some(vc);
                     r.change = Some(relative_change(vb, vc));
-                    let (sb, sc) = (shortfall(vb, cb.confidence), shortfall(vc, cc.confidence));
+                    let (sb, sc) = (shortfall(vb, nb), shortfall(vc, nc));
                     r.direction = Some(if sc > sb {
                         Direction::Worse
                     } else if sc < sb {
@@ -373,12 +376,12 @@ fn coverage_rows(b: &CellData, c: &CellData) -> Vec<Row> {
                         Test::TwoProportion,
                         two_proportions((cb.covered, cb.events), (cc.covered, cc.events)),
                     );
-                    if cb.confidence != cc.confidence {
-                        r.note = format!(
-                            "nominal coverage differs: {} against {}",
-                            cb.confidence, cc.confidence
-                        );
+                    if nb != nc {
+                        r.note = format!("nominal coverage differs: {nb} against {nc}");
                     }
+                } else {
+                    r.cand = Some(vc);
+                    r.note = "no nominal confidence: not tested".into();
                 }
             }
         }
