@@ -198,9 +198,11 @@ pub fn run(
     let m = Manifest {
         mediabench_version: env!("CARGO_PKG_VERSION").to_string(),
         git_commit: manifest::git_commit(),
+        build_id: manifest::build_id(),
         experiment: plan.experiment.name.clone(),
         experiment_source: plan.experiment.source.clone(),
         experiment_hash: plan.experiment.file_hash.clone(),
+        plan_hash: Some(plan.experiment.plan_hash()),
         master_seed: plan.experiment.seed,
         trials_per_cell: plan.experiment.trials,
         batches_per_cell: plan.experiment.batches,
@@ -253,7 +255,10 @@ pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome
         ..Default::default()
     };
     let layout = RunLayout::new(&opts.out);
-    layout.prepare().map_err(io_err(&layout.staging))?;
+    layout.prepare().map_err(|source| DriverError::Unwritable {
+        path: layout.target.clone(),
+        source,
+    })?;
     let t = Instant::now();
     let p = layout.staged(layout::STOPRULE);
     if let Err(e) = tables::write_stoprule(&p, &results) {
@@ -281,6 +286,8 @@ pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome
         wall_seconds: start.elapsed().as_secs_f64(),
         phases,
         peak_rss_bytes: manifest::peak_rss_bytes(),
+        build_id: manifest::build_id(),
+        plan_hash: None,
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
