@@ -124,11 +124,10 @@ fn every_chart_kind_renders_from_the_small_fixture_as_valid_svg_and_png() {
         charts.iter().map(|c| c.name.clone()).collect::<Vec<_>>()
     );
     for ch in &charts {
-        let svg =
-            std::fs::read_to_string(dir.join("charts").join(format!("{}.svg", ch.name))).unwrap();
+        let svg = std::fs::read_to_string(dir.join(format!("{}.svg", ch.name))).unwrap();
         assert_eq!(svg_size(&svg), ch.size, "{}.svg", ch.name);
         check_svg_text(&ch.name, &svg);
-        let png = dir.join("charts").join(format!("{}.png", ch.name));
+        let png = dir.join(format!("{}.png", ch.name));
         assert_eq!(png_size(&png), ch.size, "{}.png", ch.name);
         assert!(
             ch.size.0 >= 300 && ch.size.1 >= 200,
@@ -137,9 +136,25 @@ fn every_chart_kind_renders_from_the_small_fixture_as_valid_svg_and_png() {
             ch.size
         );
     }
-    // Nothing else in charts/.
-    let files = std::fs::read_dir(dir.join("charts")).unwrap().count();
-    assert_eq!(files, 2 * charts.len());
+    // No other chart files; and a chart an earlier report drew but this
+    // one does not is removed when the report is written again.
+    let chart_files = |d: &Path| {
+        std::fs::read_dir(d)
+            .unwrap()
+            .filter(|e| {
+                mediabench::report::charts::is_chart_file(
+                    &e.as_ref().unwrap().file_name().to_string_lossy(),
+                )
+            })
+            .count()
+    };
+    assert_eq!(chart_files(&dir), 2 * charts.len());
+    std::fs::write(dir.join("error-vs-time-gone.svg"), "<svg/>").unwrap();
+    std::fs::write(dir.join("notes.png"), "not a chart").unwrap();
+    page::write(&dir).unwrap();
+    assert!(!dir.join("error-vs-time-gone.svg").exists());
+    assert!(dir.join("notes.png").exists());
+    assert_eq!(chart_files(&dir), 2 * charts.len());
     std::fs::remove_dir_all(dir.parent().unwrap()).unwrap();
 }
 
@@ -283,12 +298,7 @@ fn mediabench_run_leaves_the_report_in_the_results_directory() {
     let o = mediabench(&["run", "--threads", "2"], &d);
     assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
     let out = d.join("results/nightly-quick");
-    for f in [
-        "report.html",
-        "report.md",
-        "charts/stability.png",
-        "charts/bias.svg",
-    ] {
+    for f in ["report.html", "report.md", "stability.png", "bias.svg"] {
         assert!(out.join(f).is_file(), "no {f}");
     }
     // No staging directory left behind, and the report's time recorded.
@@ -298,7 +308,6 @@ fn mediabench_run_leaves_the_report_in_the_results_directory() {
         .filter(|n| n.contains("staging"))
         .collect();
     assert!(leftovers.is_empty(), "{leftovers:?}");
-    assert!(!out.join(".charts.staging").exists());
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert!(m["phases"]["report"].as_f64().unwrap() > 0.0);
@@ -337,7 +346,7 @@ fn the_committed_baseline_still_parses_and_renders() {
         .unwrap()
         .contains("nightly-quick"));
     // The committed key charts are among those it draws.
-    for e in std::fs::read_dir(base.join("charts")).unwrap() {
+    for e in std::fs::read_dir(&base).unwrap() {
         let name = e.unwrap().file_name().to_string_lossy().into_owned();
         let Some(stem) = name.strip_suffix(".png") else {
             continue;

@@ -8,7 +8,7 @@
 
 use super::seed::cell_seed;
 use super::spec::Experiment;
-use crate::sampling::{Plan, Switches};
+use crate::sampling::{Method, Plan, Switches};
 
 /// Whether a cell can run.
 #[derive(Clone, Debug)]
@@ -120,7 +120,8 @@ impl RunPlan {
                     });
                 let status = match compiled {
                     Ok(p) => {
-                        columns.stop_rule |= p.stop_rule().is_some();
+                        columns.stop_rule |=
+                            p.stop_rule().is_some() && p.control().method != Method::Adaptive;
                         CellStatus::Ready(Box::new(p))
                     }
                     Err(e) => CellStatus::Rejected(e),

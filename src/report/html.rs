@@ -435,15 +435,13 @@ pub fn page(r: &Results, h: &Headline, charts: &[Chart], notes: &[String]) -> St
     for ch in charts {
         let _ = write!(
             out,
-            "<figure id=\"{}\">\n{}\n<figcaption><b>{}.</b> {} <a href=\"{}/{}.png\">PNG</a> · \
-             <a href=\"{}/{}.svg\">SVG</a></figcaption>\n</figure>\n",
+            "<figure id=\"{}\">\n{}\n<figcaption><b>{}.</b> {} <a href=\"{}.png\">PNG</a> · \
+             <a href=\"{}.svg\">SVG</a></figcaption>\n</figure>\n",
             esc(&ch.name),
             inline_svg(ch),
             esc(&ch.title),
             esc(&ch.caption),
-            layout::CHARTS,
             esc(&ch.name),
-            layout::CHARTS,
             esc(&ch.name)
         );
     }

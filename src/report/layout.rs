@@ -28,8 +28,6 @@ pub const MANIFEST: &str = "manifest.json";
 pub const STABILITY: &str = "stability.csv";
 pub const REPORT_HTML: &str = "report.html";
 pub const REPORT_MD: &str = "report.md";
-/// The charts' subdirectory (every chart as NAME.svg and NAME.png).
-pub const CHARTS: &str = "charts";
 
 impl RunLayout {
     /// The layout for `target`, with a staging directory named after this

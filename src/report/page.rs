@@ -1,11 +1,11 @@
-//! The report of one results directory: charts (charts/NAME.svg and
-//! .png), report.html and report.md, regenerated from the directory's
-//! files alone. `mediabench run` calls [`write`] on its staging directory
+//! The report of one results directory: charts (NAME.svg and NAME.png
+//! beside the CSVs), report.html and report.md, regenerated from the
+//! directory's files alone. `mediabench run` calls [`write`] on its staging directory
 //! before the swap; `mediabench report DIR` calls it on an existing one.
 
 use super::charts::{self, DrawError};
 use super::data::{self, Results};
-use super::layout::{self, RunLayout};
+use super::layout;
 use super::{headline, html, markdown};
 use crate::error::BadInput;
 use crate::fsutil::write_atomic;
@@ -35,7 +35,7 @@ pub enum ReportError {
 /// What a report wrote.
 #[derive(Clone, Debug)]
 pub struct Written {
-    /// The chart names (each as .svg and .png under charts/).
+    /// The chart names (each written as NAME.svg and NAME.png).
     pub charts: Vec<String>,
     /// report.html.
     pub html: PathBuf,
@@ -81,27 +81,29 @@ pub fn render(r: &Results) -> Result<(Vec<charts::Chart>, String, String), DrawE
 }
 
 /// Reads the results directory `dir` and writes its charts, report.html
-/// and report.md into it. The charts directory is replaced whole; each
-/// page is written atomically.
+/// and report.md into it, each file atomically, then removes the chart
+/// files of an earlier report that this one no longer draws.
 pub fn write(dir: &Path) -> Result<Written, ReportError> {
     let r = data::load(dir).map_err(ReportError::Input)?;
     let (charts, page, md) = render(&r)?;
-    let cl = RunLayout::new(&dir.join(layout::CHARTS));
-    cl.prepare().map_err(io(&cl.staging))?;
-    let staged = (|| -> Result<(), ReportError> {
-        for ch in &charts {
-            let p = cl.staged(&format!("{}.svg", ch.name));
-            write_atomic(&p, ch.svg.as_bytes()).map_err(io(&p))?;
-            let p = cl.staged(&format!("{}.png", ch.name));
-            write_atomic(&p, &ch.png).map_err(io(&p))?;
+    let mut names = std::collections::HashSet::new();
+    for ch in &charts {
+        for (ext, bytes) in [("svg", ch.svg.as_bytes()), ("png", ch.png.as_slice())] {
+            let file = format!("{}.{ext}", ch.name);
+            let p = dir.join(&file);
+            write_atomic(&p, bytes).map_err(io(&p))?;
+            names.insert(file);
         }
-        Ok(())
-    })();
-    if let Err(e) = staged {
-        cl.abandon();
-        return Err(e);
     }
-    cl.commit().map_err(io(&cl.target))?;
+    if let Ok(entries) = std::fs::read_dir(dir) {
+        for e in entries.flatten() {
+            let file = e.file_name().to_string_lossy().into_owned();
+            if charts::is_chart_file(&file) && !names.contains(&file) {
+                let p = e.path();
+                std::fs::remove_file(&p).map_err(io(&p))?;
+            }
+        }
+    }
     let html_path = dir.join(layout::REPORT_HTML);
     write_atomic(&html_path, page.as_bytes()).map_err(io(&html_path))?;
     let md_path = dir.join(layout::REPORT_MD);

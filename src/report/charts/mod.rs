@@ -123,6 +123,20 @@ pub fn all(r: &Results) -> Result<Vec<Chart>, DrawError> {
     Ok(out)
 }
 
+/// True for the file name of a chart this module draws (NAME.svg or
+/// NAME.png of a chart kind), which a later report may replace or remove.
+pub fn is_chart_file(file: &str) -> bool {
+    let Some(stem) = file
+        .strip_suffix(".svg")
+        .or_else(|| file.strip_suffix(".png"))
+    else {
+        return false;
+    };
+    ["bias", "samples", "stability", "coverage", "stoprule"].contains(&stem)
+        || stem.starts_with("error-vs-time-")
+        || stem.starts_with("error-vs-samples-")
+}
+
 /// A file-name-safe form of `s` (letters, digits, `-`, `_`).
 pub fn slug(s: &str) -> String {
     let t: String = s
