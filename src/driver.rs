@@ -228,23 +228,7 @@ pub fn run(
         layout.abandon();
         return Err(io_err(&p)(e));
     }
-
-    // The report (charts, report.html, report.md) from the staged files,
-    // exactly as `mediabench report` makes it; then the manifest again,
-    // with the report's time.
-    let t = Instant::now();
-    if let Err(e) = crate::report::page::write(&layout.staging) {
-        layout.abandon();
-        return Err(DriverError::Report(e.to_string()));
-    }
-    m.phases.report = t.elapsed().as_secs_f64();
-    m.end_unix = manifest::now_unix();
-    m.wall_seconds = start.elapsed().as_secs_f64();
-    let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
-    if let Err(e) = crate::fsutil::write_atomic(&p, &json) {
-        layout.abandon();
-        return Err(io_err(&p)(e));
-    }
+    report_into(&layout, &mut m, start)?;
     layout.commit().map_err(io_err(&layout.target))?;
     let rejected = plan.cells.iter().filter(|c| c.plan().is_none()).count();
     let _ = results;
@@ -254,6 +238,28 @@ pub fn run(
         rows: plan.cells.len(),
         rejected,
     })
+}
+
+/// Writes the report (charts, report.html, report.md) from the staged
+/// files, exactly as `mediabench report` makes it, then the manifest
+/// again with the report's time (and the end and wall times that include
+/// it). On failure the staging directory is abandoned.
+fn report_into(layout: &RunLayout, m: &mut Manifest, start: Instant) -> Result<(), DriverError> {
+    let t = Instant::now();
+    if let Err(e) = crate::report::page::write(&layout.staging) {
+        layout.abandon();
+        return Err(DriverError::Report(e.to_string()));
+    }
+    m.phases.report = t.elapsed().as_secs_f64();
+    m.end_unix = manifest::now_unix();
+    m.wall_seconds = start.elapsed().as_secs_f64();
+    let p = layout.staged(layout::MANIFEST);
+    let json = serde_json::to_vec_pretty(&*m).expect("manifest serialises");
+    if let Err(e) = crate::fsutil::write_atomic(&p, &json) {
+        layout.abandon();
+        return Err(io_err(&p)(e));
+    }
+    Ok(())
 }
 
 /// Runs an isolation study (an experiment with `[stoprule]`) and writes
@@ -319,6 +325,8 @@ pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome
         layout.abandon();
         return Err(io_err(&p)(e));
     }
+    let mut m = m;
+    report_into(&layout, &mut m, start)?;
     layout.commit().map_err(io_err(&layout.target))?;
     Ok(Outcome {
         dir: opts.out.clone(),

@@ -207,10 +207,10 @@ fn report_html_is_self_contained_and_has_every_section() {
     let md = std::fs::read_to_string(dir.join("report.md")).unwrap();
     assert!(md.contains("| scene group | scenes | best |"));
     assert!(md.contains(
-        "**Comparison with baseline:** 1 improved, 1 regressed, 2 unchanged, 1 only-base."
+        "**Comparison with baseline** (compare.csv, cell × metric rows): 1 improved, 1 regressed, 2 unchanged, 1 only-base."
     ));
     assert!(
-        md.lines().count() < 40,
+        md.lines().count() < 60,
         "report.md is long: {} lines",
         md.lines().count()
     );

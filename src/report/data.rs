@@ -244,6 +244,10 @@ pub struct StopRuleRow {
     pub confidence: f64,
     /// The stop rule.
     pub rule: String,
+    /// Trials (one stop event each), when written.
+    pub trials: Option<f64>,
+    /// Trials that kept the promise, when written.
+    pub covered: Option<f64>,
     /// What was measured.
     pub measure: String,
     /// Empirical coverage.
@@ -465,7 +469,9 @@ fn required(dir: &Path, file: &str) -> Result<PathBuf, BadInput> {
     Ok(p)
 }
 
-/// Reads the results directory `dir`.
+/// Reads the results directory `dir`: a run's (summary, timing,
+/// references, trial-errors and manifest required) or an isolation
+/// study's (stoprule.csv and manifest).
 pub fn load(dir: &Path) -> Result<Results, BadInput> {
     if !dir.is_dir() {
         return Err(bad(format!("{}: not a directory", dir.display())));
@@ -487,14 +493,22 @@ pub fn load(dir: &Path) -> Result<Results, BadInput> {
         )));
     }
 
-    let timing = load_timing(&required(dir, layout::TIMING)?)?;
-    let (mut cells, has_sweeps) = load_summary(&required(dir, layout::SUMMARY)?)?;
-    for c in &mut cells {
-        c.timing = timing.get(&c.cell).cloned();
-    }
-    let references = load_references(&required(dir, layout::REFERENCES)?)?;
-    let (trials, trial_rows) = load_trial_errors(&required(dir, layout::TRIAL_ERRORS)?)?;
     let optional = |file: &str| Some(dir.join(file)).filter(|p| p.is_file());
+    // An isolation study's directory has its stoprule.csv and manifest only.
+    let study = optional(layout::SUMMARY).is_none() && optional(layout::STOPRULE).is_some();
+    let (mut cells, has_sweeps, references, trials, trial_rows) = if study {
+        (Vec::new(), false, Vec::new(), HashMap::new(), 0)
+    } else {
+        let timing = load_timing(&required(dir, layout::TIMING)?)?;
+        let (mut cells, has_sweeps) = load_summary(&required(dir, layout::SUMMARY)?)?;
+        for c in &mut cells {
+            c.timing = timing.get(&c.cell).cloned();
+        }
+        let references = load_references(&required(dir, layout::REFERENCES)?)?;
+        let (trials, rows) = load_trial_errors(&required(dir, layout::TRIAL_ERRORS)?)?;
+        (cells, has_sweeps, references, trials, rows)
+    };
+    cells.shrink_to_fit();
     Ok(Results {
         dir: dir.to_path_buf(),
         manifest,
@@ -700,6 +714,8 @@ fn load_stoprule(path: &Path) -> Result<Vec<StopRuleRow>, BadInput> {
             max: r.text("max").to_string(),
             confidence: r.req_f64("confidence")?,
             rule: r.req("rule")?,
+            trials: r.f64("trials")?,
+            covered: r.f64("covered")?,
             measure: r.text("measure").to_string(),
             rate: r.f64("rate")?,
             wilson_lo: r.f64("wilson_lo")?,

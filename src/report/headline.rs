@@ -86,6 +86,70 @@ pub struct Headline {
     pub comparison: Option<Comparison>,
     /// stability.csv's verdicts, when present.
     pub stability: Option<Verdicts>,
+    /// The isolation study's worst shortfalls, when stoprule.csv is
+    /// present.
+    pub study: Option<Study>,
+}
+
+/// The stop-rule isolation study at a glance.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Study {
+    /// Rows of stoprule.csv.
+    pub rows: usize,
+    /// Per (rule, measure): the largest nominal − empirical coverage over
+    /// the study's rows, with the row's family and confidence.
+    pub worst: Vec<StudyWorst>,
+}
+
+/// One rule's worst undercoverage.
+#[derive(Clone, Debug, PartialEq)]
+pub struct StudyWorst {
+    /// The rule.
+    pub rule: String,
+    /// The measure.
+    pub measure: String,
+    /// nominal − rate (positive: it covers less than it claims).
+    pub shortfall: f64,
+    /// Where: family.
+    pub family: String,
+    /// Where: nominal confidence.
+    pub confidence: f64,
+    /// Where: the row's n_opt, min and max.
+    pub setting: String,
+}
+
+/// The isolation study's summary, when stoprule.csv is present.
+pub fn study(r: &Results) -> Option<Study> {
+    let rows = r.stoprule.as_ref()?;
+    let mut worst: Vec<StudyWorst> = Vec::new();
+    for x in rows {
+        let Some(rate) = x.rate else { continue };
+        let short = x.confidence - rate;
+        match worst
+            .iter_mut()
+            .find(|w| w.rule == x.rule && w.measure == x.measure)
+        {
+            Some(w) if short <= w.shortfall => {}
+            Some(w) => {
+                w.shortfall = short;
+                w.family = x.family.clone();
+                w.confidence = x.confidence;
+                w.setting = format!("n_opt {}, samples {},{}", x.n_opt, x.min, x.max);
+            }
+            None => worst.push(StudyWorst {
+                rule: x.rule.clone(),
+                measure: x.measure.clone(),
+                shortfall: short,
+                family: x.family.clone(),
+                confidence: x.confidence,
+                setting: format!("n_opt {}, samples {},{}", x.n_opt, x.min, x.max),
+            }),
+        }
+    }
+    Some(Study {
+        rows: rows.len(),
+        worst,
+    })
 }
 
 /// stability.csv's verdict counts and its harness defects.
@@ -310,5 +374,6 @@ pub fn headline(r: &Results, n: usize) -> Headline {
         nonfinite: nonfinite(r),
         comparison: comparison(r),
         stability: verdicts(r),
+        study: study(r),
     }
 }

@@ -117,7 +117,9 @@ fn n(s: impl AsRef<str>) -> (String, bool) {
 fn headline(out: &mut String, h: &Headline) {
     out.push_str("<h2 id=\"headline\">Headline</h2>\n");
     if h.best.is_empty() {
-        out.push_str("<p>No cell has an efficiency (no timing, or zero truths).</p>\n");
+        if h.cells > 0 {
+            out.push_str("<p>No cell has an efficiency (no timing, or zero truths).</p>\n");
+        }
     } else {
         out.push_str(
             "<p>Most efficient configuration per scene group: the highest geometric mean, over the \
@@ -196,6 +198,50 @@ fn headline(out: &mut String, h: &Headline) {
             &rows,
         );
     }
+    if h.cells > 0 {
+        nonfinite(out, h);
+    }
+    if let Some(st) = &h.study {
+        study(out, st);
+    }
+}
+
+fn study(out: &mut String, s: &super::headline::Study) {
+    let _ = writeln!(
+        out,
+        "<p>Stop-rule isolation study (stoprule.csv, {} rows): the largest shortfall of empirical \
+         against nominal coverage, per rule and measure.</p>",
+        s.rows
+    );
+    let rows: Vec<Vec<(String, bool)>> = s
+        .worst
+        .iter()
+        .map(|w| {
+            vec![
+                c(&w.rule),
+                t(&w.measure),
+                n(sig(w.shortfall, 3)),
+                t(&w.family),
+                n(sig(w.confidence, 3)),
+                t(&w.setting),
+            ]
+        })
+        .collect();
+    table(
+        out,
+        &[
+            "rule",
+            "measure",
+            "shortfall",
+            "family",
+            "confidence",
+            "setting",
+        ],
+        &rows,
+    );
+}
+
+fn nonfinite(out: &mut String, h: &Headline) {
     let nf = &h.nonfinite;
     if nf.trials == 0 {
         let _ = writeln!(

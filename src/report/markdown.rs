@@ -48,9 +48,9 @@ pub fn opt(v: Option<f64>) -> String {
 pub fn run_line(r: &Results) -> String {
     let m = &r.manifest;
     let get = |k: &str| m.get(k).cloned().unwrap_or(serde_json::Value::Null);
+    let cells = get("cells").as_u64().unwrap_or(r.cells.len() as u64);
     let mut parts = vec![format!(
-        "{} cells, {} trials per cell",
-        r.cells.len(),
+        "{cells} cells, {} trials per cell",
         get("trials_per_cell")
     )];
     if let Some(c) = get("git_commit").as_str() {
@@ -75,7 +75,7 @@ fn comparison(out: &mut String, c: &Comparison) {
         .collect();
     let _ = writeln!(
         out,
-        "\n**Comparison with baseline:** {}.",
+        "\n**Comparison with baseline** (compare.csv, cell × metric rows): {}.",
         if counts.is_empty() {
             "no rows".into()
         } else {
@@ -98,6 +98,38 @@ fn comparison(out: &mut String, c: &Comparison) {
         };
         let _ = writeln!(out, "{what}: {}{more}.", list.join("; "));
     }
+}
+
+/// The non-finite and large-error lines.
+fn nonfinite(out: &mut String, h: &Headline) {
+    let nf = &h.nonfinite;
+    if nf.trials == 0 {
+        let _ = writeln!(out, "\n**Non-finite estimates:** none in {} trials.", nf.of);
+    } else {
+        let list: Vec<String> = nf
+            .cells
+            .iter()
+            .take(ROWS)
+            .map(|(c, n, t)| format!("`{}` {n}/{t}", md(c)))
+            .collect();
+        let _ = writeln!(
+            out,
+            "\n**Non-finite estimates:** {} of {} trials, in {}: {}{}.",
+            nf.trials,
+            nf.of,
+            plural(nf.cells.len(), "cell"),
+            list.join(", "),
+            if nf.cells.len() > ROWS { ", …" } else { "" }
+        );
+    }
+    let _ = writeln!(
+        out,
+        "\n{} of {} cells have a relative RMSE above {}; {} rejected.",
+        h.large_errors,
+        h.cells,
+        sig(super::charts::stability::LARGE_ERROR, 2),
+        h.rejected
+    );
 }
 
 /// report.md of `r`.
@@ -150,34 +182,34 @@ pub fn markdown(r: &Results, h: &Headline) -> String {
             );
         }
     }
-    let nf = &h.nonfinite;
-    if nf.trials == 0 {
-        let _ = writeln!(out, "\n**Non-finite estimates:** none in {} trials.", nf.of);
-    } else {
-        let list: Vec<String> = nf
-            .cells
-            .iter()
-            .take(ROWS)
-            .map(|(c, n, t)| format!("`{}` {n}/{t}", md(c)))
-            .collect();
+    if h.cells > 0 {
+        nonfinite(&mut out, h);
+    }
+    if let Some(s) = &h.study {
         let _ = writeln!(
             out,
-            "\n**Non-finite estimates:** {} of {} trials, in {}: {}{}.",
-            nf.trials,
-            nf.of,
-            plural(nf.cells.len(), "cell"),
-            list.join(", "),
-            if nf.cells.len() > ROWS { ", …" } else { "" }
+            "\n**Stop-rule isolation study** ({} rows): the largest shortfall of empirical against \
+             nominal coverage per rule and measure:\n",
+            s.rows
         );
+        let _ = writeln!(
+            out,
+            "| rule | measure | shortfall | family | confidence | setting |"
+        );
+        let _ = writeln!(out, "|---|---|---:|---|---:|---|");
+        for w in &s.worst {
+            let _ = writeln!(
+                out,
+                "| `{}` | {} | {} | {} | {} | {} |",
+                md(&w.rule),
+                md(&w.measure),
+                sig(w.shortfall, 3),
+                md(&w.family),
+                sig(w.confidence, 3),
+                md(&w.setting)
+            );
+        }
     }
-    let _ = writeln!(
-        out,
-        "\n{} of {} cells have a relative RMSE above {}; {} rejected.",
-        h.large_errors,
-        h.cells,
-        sig(super::charts::stability::LARGE_ERROR, 2),
-        h.rejected
-    );
     if let Some(v) = &h.stability {
         let counts: Vec<String> = v.counts.iter().map(|(k, n)| format!("{n} {k}")).collect();
         let _ = writeln!(out, "\n**Stability verdicts:** {}.", counts.join(", "));

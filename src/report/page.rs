@@ -54,6 +54,10 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
 fn notes(r: &Results, drawn: &[String]) -> Vec<String> {
     let has = |p: &str| drawn.iter().any(|n| n.starts_with(p));
     let mut v = Vec::new();
+    if r.cells.is_empty() {
+        // An isolation study: only its calibration chart applies.
+        return v;
+    }
     if !has("error-vs-time") {
         v.push(
             "No error-against-time or error-against-samples curves: the experiment has no sweeps \

@@ -228,48 +228,97 @@ pub fn wilson(covered: f64, events: f64) -> (f64, f64) {
     )
 }
 
+/// One row's figures for pooling: nominal confidence, events, covered
+/// (both 0 when unknown), rate and Wilson ends as written.
+#[derive(Clone, Copy, Debug)]
+struct Counts {
+    nominal: f64,
+    events: f64,
+    covered: f64,
+    rate: Option<f64>,
+    lo: Option<f64>,
+    hi: Option<f64>,
+}
+
+impl From<&CoverageRow> for Counts {
+    fn from(r: &CoverageRow) -> Counts {
+        Counts {
+            nominal: r.confidence,
+            events: r.events,
+            covered: r.covered,
+            rate: r.rate,
+            lo: r.wilson_lo,
+            hi: r.wilson_hi,
+        }
+    }
+}
+
+impl From<&StopRuleRow> for Counts {
+    fn from(r: &StopRuleRow) -> Counts {
+        Counts {
+            nominal: r.confidence,
+            events: r.trials.unwrap_or(0.0),
+            covered: r.covered.unwrap_or(0.0),
+            rate: r.rate,
+            lo: r.wilson_lo,
+            hi: r.wilson_hi,
+        }
+    }
+}
+
 /// Pools rows that share a nominal confidence into one point: counts are
 /// summed and the Wilson interval recomputed; a single row keeps its own
-/// figures.
-fn pool(rows: &[&CoverageRow]) -> Option<Point> {
+/// figures; rows without counts give their mean rate and widest interval.
+fn pool(rows: &[Counts]) -> Option<Point> {
     let first = rows.first()?;
     if rows.len() == 1 {
         let r = first;
         let rate = r.rate.or((r.events > 0.0).then(|| r.covered / r.events))?;
-        let (wl, wh) = wilson(r.covered, r.events);
+        let (wl, wh) = if r.events > 0.0 {
+            wilson(r.covered, r.events)
+        } else {
+            (rate, rate)
+        };
         return Some(Point {
-            nominal: r.confidence,
+            nominal: r.nominal,
             rate,
-            lo: r.wilson_lo.unwrap_or(wl),
-            hi: r.wilson_hi.unwrap_or(wh),
+            lo: r.lo.unwrap_or(wl),
+            hi: r.hi.unwrap_or(wh),
         });
     }
     let events: f64 = rows.iter().map(|r| r.events).sum();
     let covered: f64 = rows.iter().map(|r| r.covered).sum();
-    if events > 0.0 {
+    if events > 0.0 && rows.iter().all(|r| r.events > 0.0) {
         let (lo, hi) = wilson(covered, events);
         return Some(Point {
-            nominal: first.confidence,
+            nominal: first.nominal,
             rate: covered / events,
             lo,
             hi,
         });
     }
-    // No counts: the mean rate and the widest interval.
     let rates: Vec<f64> = rows.iter().filter_map(|r| r.rate).collect();
     if rates.is_empty() {
         return None;
     }
+    let mean = rates.iter().sum::<f64>() / rates.len() as f64;
     Some(Point {
-        nominal: first.confidence,
-        rate: rates.iter().sum::<f64>() / rates.len() as f64,
-        lo: rows
-            .iter()
-            .filter_map(|r| r.wilson_lo)
-            .fold(f64::INFINITY, f64::min)
-            .min(1.0),
-        hi: rows.iter().filter_map(|r| r.wilson_hi).fold(0.0, f64::max),
+        nominal: first.nominal,
+        rate: mean,
+        lo: rows.iter().filter_map(|r| r.lo).fold(mean, f64::min),
+        hi: rows.iter().filter_map(|r| r.hi).fold(mean, f64::max),
     })
+}
+
+/// The points of `rows`, pooled per nominal confidence, by confidence.
+fn points(rows: impl Iterator<Item = Counts>) -> Vec<Point> {
+    let mut by: BTreeMap<u64, Vec<Counts>> = BTreeMap::new();
+    for r in rows.filter(|r| r.nominal.is_finite()) {
+        by.entry(r.nominal.to_bits()).or_default().push(r);
+    }
+    let mut v: Vec<Point> = by.values().filter_map(|x| pool(x)).collect();
+    v.sort_by(|a, b| a.nominal.total_cmp(&b.nominal));
+    v
 }
 
 /// Panels from coverage.csv: one per measure, one series per
@@ -287,12 +336,11 @@ pub fn coverage_panels(rows: &[CoverageRow]) -> Vec<Panel> {
     for m in &measures {
         let mut series = Vec::new();
         for c in &configs {
-            let mut by: BTreeMap<u64, Vec<&CoverageRow>> = BTreeMap::new();
-            for r in rows.iter().filter(|r| &r.measure == m && &r.config == c) {
-                by.entry(r.confidence.to_bits()).or_default().push(r);
-            }
-            let mut points: Vec<Point> = by.values().filter_map(|v| pool(v)).collect();
-            points.sort_by(|a, b| a.nominal.total_cmp(&b.nominal));
+            let points = points(
+                rows.iter()
+                    .filter(|r| &r.measure == m && &r.config == c)
+                    .map(|r| Counts::from(*r)),
+            );
             if !points.is_empty() {
                 series.push(Series {
                     label: c.clone(),
@@ -310,58 +358,37 @@ pub fn coverage_panels(rows: &[CoverageRow]) -> Vec<Panel> {
     panels
 }
 
-/// Panels from stoprule.csv: one per family, one series per rule (with
-/// the measure, n_opt or min,max in its label where those vary within the
-/// family).
+/// Panels from stoprule.csv: one per family (and measure, when there are
+/// several), one series per rule, each point pooled over the study's other
+/// settings (n_opt, min, max, variance) at one nominal confidence.
 pub fn stoprule_panels(rows: &[StopRuleRow]) -> Vec<Panel> {
     let families = crate::report::data::unique(rows.iter().map(|r| r.family.clone()));
+    let measures = crate::report::data::unique(rows.iter().map(|r| r.measure.clone()));
+    let rules = crate::report::data::unique(rows.iter().map(|r| r.rule.clone()));
     let mut panels = Vec::new();
     for f in &families {
-        let fr: Vec<&StopRuleRow> = rows.iter().filter(|r| &r.family == f).collect();
-        let varies = |g: fn(&StopRuleRow) -> String| {
-            crate::report::data::unique(fr.iter().map(|r| g(r))).len() > 1
-        };
-        let (vm, vn, vr) = (
-            varies(|r| r.measure.clone()),
-            varies(|r| r.n_opt.clone()),
-            varies(|r| format!("{},{}", r.min, r.max)),
-        );
-        let key = |r: &StopRuleRow| {
-            let mut k = r.rule.clone();
-            if vm {
-                k.push_str(&format!(" {}", r.measure));
-            }
-            if vn {
-                k.push_str(&format!(" n_opt={}", r.n_opt));
-            }
-            if vr {
-                k.push_str(&format!(" samples {},{}", r.min, r.max));
-            }
-            k
-        };
-        let keys = crate::report::data::unique(fr.iter().map(|r| key(r)));
-        let mut series = Vec::new();
-        for k in keys {
-            let mut points: Vec<Point> = fr
+        for m in &measures {
+            let series: Vec<Series> = rules
                 .iter()
-                .filter(|r| key(r) == k)
-                .filter_map(|r| {
-                    Some(Point {
-                        nominal: r.confidence,
-                        rate: r.rate?,
-                        lo: r.wilson_lo.unwrap_or(r.rate?),
-                        hi: r.wilson_hi.unwrap_or(r.rate?),
-                    })
+                .map(|rule| Series {
+                    label: rule.clone(),
+                    points: points(
+                        rows.iter()
+                            .filter(|r| &r.family == f && &r.measure == m && &r.rule == rule)
+                            .map(Counts::from),
+                    ),
                 })
+                .filter(|s| !s.points.is_empty())
                 .collect();
-            points.sort_by(|a, b| a.nominal.total_cmp(&b.nominal));
-            if !points.is_empty() {
-                series.push(Series { label: k, points });
+            if series.is_empty() {
+                continue;
             }
-        }
-        if !series.is_empty() {
             panels.push(Panel {
-                title: format!("family: {f}"),
+                title: if measures.len() > 1 {
+                    format!("{f}: {m}")
+                } else {
+                    format!("family: {f}")
+                },
                 series,
             });
         }
@@ -392,7 +419,8 @@ pub fn charts(r: &Results) -> Result<Vec<Chart>, DrawError> {
                 "stoprule",
                 "Stop-rule isolation study: coverage calibration",
                 "Empirical coverage against nominal confidence for each stop rule, one panel per \
-                 distribution family, with 95% Wilson intervals; the dashed diagonal is perfect calibration.",
+                 distribution family and measure, pooled over the study's other settings (n_opt, min, \
+                 max, variance), with 95% Wilson intervals; the dashed diagonal is perfect calibration.",
                 panels,
             )?);
         }

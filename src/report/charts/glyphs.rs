@@ -22,6 +22,14 @@ fn noto() -> &'static FontRef<'static> {
     })
 }
 
+/// The em size, in pixels, of text that plotters sizes at 1 pixel: ab_glyph
+/// makes ascender − descender equal to the size.
+pub fn em_per_size() -> f64 {
+    let f = noto();
+    let upem = f.units_per_em().unwrap_or(1000.0);
+    f64::from(upem / f.height_unscaled())
+}
+
 /// A backend whose text is drawn with sub-pixel glyph placement.
 pub struct GlyphFix<B: DrawingBackend>(pub B);
 

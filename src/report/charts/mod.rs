@@ -88,9 +88,33 @@ pub fn render<F: Figure>(
         title: title.into(),
         caption: caption.into(),
         size: (w, h),
-        svg,
+        svg: svg_font_sizes(&svg),
         png: encode_png(&rgb, w, h)?,
     })
+}
+
+/// Rewrites the SVG's `font-size` attributes to the em size that the PNG
+/// draws. plotters writes size/1.24, but ab_glyph (the PNG) scales the
+/// font so that ascender − descender is `size`, which for Noto Sans is a
+/// smaller em; with the page's embedded Noto Sans the SVG text would come
+/// out 10% wider than the layout planned for, and overlap.
+fn svg_font_sizes(svg: &str) -> String {
+    let em_per_size = glyphs::em_per_size() * 1.24;
+    let key = "font-size=\"";
+    let mut out = String::with_capacity(svg.len());
+    let mut rest = svg;
+    while let Some(i) = rest.find(key) {
+        let (head, tail) = rest.split_at(i + key.len());
+        out.push_str(head);
+        let end = tail.find('"').unwrap_or(0);
+        match tail[..end].parse::<f64>() {
+            Ok(v) => out.push_str(&format!("{:.2}", v * em_per_size)),
+            Err(_) => out.push_str(&tail[..end]),
+        }
+        rest = &tail[end..];
+    }
+    out.push_str(rest);
+    out
 }
 
 /// Encodes an 8-bit RGB buffer as PNG.

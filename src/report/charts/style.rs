@@ -1,10 +1,10 @@
 //! The look shared by every chart: the embedded font, text sizes, colours,
 //! markers, axis ticks, legends and small-multiple grids.
 //!
-//! Text sizes are plotters sizes. The bitmap backend draws them with the
-//! embedded Noto Sans at that pixel height (ascender to descender, about
-//! 0.73 em), and the SVG backend writes `font-size` = size/1.24; the
-//! smallest size, [`TICK`], is about 15 px in a PNG and 16 px in an SVG.
+//! Text sizes are plotters sizes: the embedded Noto Sans drawn with that
+//! pixel height from ascender to descender, an em of 0.73 × size; the
+//! SVGs say the same em (see `charts::svg_font_sizes`). The smallest
+//! size, [`TICK`], is a 14.7 px em.
 
 use super::DrawError;
 use plotters::coord::Shift;
