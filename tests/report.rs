@@ -311,6 +311,21 @@ fn mediabench_run_leaves_the_report_in_the_results_directory() {
     let m: serde_json::Value =
         serde_json::from_str(&std::fs::read_to_string(out.join("manifest.json")).unwrap()).unwrap();
     assert!(m["phases"]["report"].as_f64().unwrap() > 0.0);
+
+    // Shards each get a report, and so does their merge.
+    for s in ["1/2", "2/2"] {
+        let out = format!("s{}", &s[..1]);
+        let o = mediabench(&["run", "--shard", s, "--out", &out], &d);
+        assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+        assert!(d.join(&out).join("report.html").is_file());
+    }
+    let o = mediabench(&["merge", "s1", "s2", "--out", "merged"], &d);
+    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
+    let html = std::fs::read_to_string(d.join("merged/report.html")).unwrap();
+    assert!(
+        html.contains("120 cells"),
+        "the merged report covers every cell"
+    );
     std::fs::remove_dir_all(&d).unwrap();
 }
 
