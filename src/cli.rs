@@ -66,6 +66,19 @@ pub enum Command {
         #[arg(long)]
         out: PathBuf,
     },
+    /// Print the overhead ratio: each method's time per ray against the bare
+    /// cost of the same density and source evaluations.
+    #[command(
+        after_help = "Examples:\n  mediabench bench\n  mediabench bench --blocks 41 --rays 512"
+    )]
+    Bench {
+        /// Timing blocks per configuration (the ratio is their median).
+        #[arg(long, default_value_t = 21)]
+        blocks: usize,
+        /// Rays per block.
+        #[arg(long, default_value_t = 256)]
+        rays: usize,
+    },
     /// Print the exact reference value of scenes, with its error bound.
     #[command(
         after_help = "Examples:\n  mediabench reference\n  mediabench reference absemit spot8 --profile pov-3.6.1"

@@ -4,6 +4,7 @@
 //! Data flows one way: experiment spec → plan → trials → records →
 //! summaries → outputs. [`sampling`] is the core that every figure
 //! measures; it knows nothing of reports.
+pub mod bench;
 pub mod color;
 pub mod compare;
 pub mod coverage;

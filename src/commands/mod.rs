@@ -1,5 +1,6 @@
 //! One function per subcommand. Each returns the exit code on success.
 
+mod bench;
 mod compare;
 mod defaults;
 mod list;
@@ -23,6 +24,7 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
         Command::List { what } => list::run(&what),
         Command::Show(a) => show::run(a),
         Command::Reference(a) => reference::run(a),
+        Command::Bench { blocks, rays } => bench::run(blocks.max(1), rays.max(1)),
         Command::Merge { dirs, out } => {
             let m = mediabench::merge::merge(&dirs, &out).map_err(|e| match e {
                 mediabench::merge::MergeError::Input(msg) => anyhow::Error::new(BadInput(msg)),

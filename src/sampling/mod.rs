@@ -398,6 +398,40 @@ impl Plan {
         }
     }
 
+    /// The work the last estimate made with `ws` did: samples per
+    /// interval and method-3 sub-intervals. Input to [`Plan::bare`].
+    pub fn work_of_last(&self, ws: &Workspace) -> BareWork {
+        fn of<T: Channel>(plan: &PlanT<T>, buf: &Buffers<T>) -> BareWork {
+            BareWork {
+                taken: buf.view.iter().map(|iv| iv.taken).collect(),
+                subs: if plan.control.method == Method::Adaptive {
+                    buf.view.iter().map(|iv| iv.samples as u64).sum()
+                } else {
+                    0
+                },
+            }
+        }
+        match self {
+            Plan::F32(p) => of(p, &ws.f32),
+            Plan::F64(p) => of(p, &ws.f64),
+        }
+    }
+
+    /// The bare work of an estimate: the same number of samples in each
+    /// interval, each with its draw, its density, source, light and shadow
+    /// evaluations and its exp calls, called in a flat loop without the
+    /// method's structure (no stop rule, no recursion, no interval
+    /// bookkeeping beyond the running sums), plus the exp calls the method's
+    /// combination makes. Its time is the denominator of the overhead ratio
+    /// (issue 10; `mediabench bench`). Returns a value that keeps the work
+    /// from being optimised away.
+    pub fn bare<U: Uniform>(&self, rng: U, ws: &mut Workspace, work: &BareWork) -> f64 {
+        match self {
+            Plan::F32(p) => bare(p, rng, &mut ws.f32, work),
+            Plan::F64(p) => bare(p, rng, &mut ws.f64, work),
+        }
+    }
+
     /// The length of the media segment.
     pub fn depth(&self) -> f64 {
         with_plan!(self, p => p.depth)
@@ -454,6 +488,54 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
 }
 
 use crate::color;
+
+/// What one estimate did, for [`Plan::bare`].
+#[derive(Clone, Debug, Default, PartialEq, Eq)]
+pub struct BareWork {
+    /// Samples taken in each interval.
+    pub taken: Vec<u32>,
+    /// Method-3 sub-intervals over all intervals.
+    pub subs: u64,
+}
+
+/// See [`Plan::bare`].
+fn bare<T: Channel, U: Uniform>(
+    plan: &PlanT<T>,
+    rng: U,
+    buf: &mut Buffers<T>,
+    work: &BareWork,
+) -> f64 {
+    let mut t = Tracer {
+        plan,
+        rng,
+        c: Counters::default(),
+        buf,
+    };
+    let method3 = plan.control.method == Method::Adaptive;
+    let mut acc = 0.0;
+    for (spec, &n) in plan.intervals.iter().zip(&work.taken) {
+        let mut iv = IvState::new(spec.lit, spec.s0, spec.ds);
+        for _ in 0..n {
+            let u = t.draw();
+            let (c, od) = t.sample(Along::View, &mut iv, u, method3);
+            acc += c.0[0].to_f64() + od.0[0].to_f64();
+        }
+    }
+    // The exp calls of the combination: method 3's per-sub-interval
+    // attenuation (and self-attenuation after 3.7.0), and exp(−Od) per
+    // interval and at the end.
+    let per_sub = if plan.sw.method3 == profile::Method3Variant::V35 {
+        3
+    } else {
+        6
+    };
+    let exps = work.subs * per_sub + 3 * (work.taken.len() as u64 + 1);
+    let mut x = acc * 1e-300;
+    for _ in 0..exps {
+        x = std::hint::black_box((-x).exp()) * 1e-300;
+    }
+    acc + x
+}
 
 /// POV-Ray's combination of intervals at channel precision.
 fn combine<T: Channel>(ivs: &[IvState<T>]) -> (color::Rgb<T>, color::Rgb<T>) {

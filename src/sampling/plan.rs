@@ -52,6 +52,8 @@ pub(crate) struct DensityC<T> {
     pub density: Density,
     pub color: Rgb<T>,
     pub plain: bool,
+    /// The density has no transformation.
+    pub identity: bool,
 }
 
 /// A medium at channel precision.
@@ -189,6 +191,7 @@ impl<T: Channel> PlanT<T> {
                         density: d.clone(),
                         color: Rgb::from_f64(d.color),
                         plain: d.is_plain(),
+                        identity: d.inverse.is_identity(),
                     })
                     .collect(),
                 uses_emission: m.uses_emission(),

@@ -10,7 +10,7 @@
 //! samples, interval by interval.
 
 use super::profile::JitterForm;
-use super::stoprule::{variance_of_mean, StopSums};
+use super::stoprule::{variance_of_mean_inv, StopSums};
 use super::tracer::{Along, IvState, Tracer};
 use super::uniform::Uniform;
 use super::StopEvent;
@@ -69,7 +69,12 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             let n2 = iv.samples as f64 * iv.samples as f64;
             Rgb::from_f64(Rgb(iv.m2.map(|m| m / n2)))
         } else {
-            variance_of_mean(iv.te, iv.te2, iv.samples)
+            let n = iv.samples as usize;
+            let inv = match &self.plan.stop {
+                Some(rule) if n < rule.inv.len() => rule.inv[n],
+                _ => 1.0 / n as f64,
+            };
+            variance_of_mean_inv(iv.te, iv.te2, inv)
         }
     }
 

@@ -46,6 +46,9 @@ pub struct StopRule {
     pub test: StopTest,
     /// Which threshold table.
     pub form: StopRuleForm,
+    /// `inv[n]` = 1/n for n = 1 … Max+1: the loop's 1/n without a
+    /// division on its critical path (the same doubles POV-Ray computes).
+    pub inv: Vec<f64>,
 }
 
 /// An interval's running sums as the stop loop sees them, and the way to
@@ -81,6 +84,7 @@ impl StopRule {
             min_n: sw.stop_min_n,
             test: sw.stop_test,
             form: sw.stop_rule,
+            inv: (0..=max as usize + 1).map(|n| 1.0 / n as f64).collect(),
         })
     }
 
@@ -196,7 +200,12 @@ pub fn ucb_threshold_table(
 /// POV-Ray forms it with n⁻¹ = 1/n.
 #[inline]
 pub fn variance_of_mean<T: Channel>(te: Rgb<T>, te2: Rgb<T>, n: u32) -> Rgb<T> {
-    let inv = 1.0 / n as f64;
+    variance_of_mean_inv(te, te2, 1.0 / n as f64)
+}
+
+/// [`variance_of_mean`] with 1/n given.
+#[inline]
+pub fn variance_of_mean_inv<T: Channel>(te: Rgb<T>, te2: Rgb<T>, inv: f64) -> Rgb<T> {
     let mean = te.scale(inv);
     (te2.scale(inv) - mean * mean).scale(inv)
 }

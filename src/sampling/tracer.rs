@@ -29,6 +29,9 @@ pub(crate) struct IvState<T> {
     pub s0: f64,
     pub ds: f64,
     pub samples: u32,
+    /// Samples actually taken in this interval (method 3 reuses `samples`
+    /// for its sub-interval count).
+    pub taken: u32,
     pub od: Rgb<T>,
     pub te: Rgb<T>,
     pub te2: Rgb<T>,
@@ -45,6 +48,7 @@ impl<T: Channel> IvState<T> {
             s0,
             ds,
             samples: 0,
+            taken: 0,
             od: Rgb::ZERO,
             te: Rgb::ZERO,
             te2: Rgb::ZERO,
@@ -109,7 +113,12 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
             let lc = if d.plain {
                 d.color
             } else {
-                d.color.scale(d.density.value(p))
+                let q = if d.identity {
+                    p
+                } else {
+                    d.density.inverse.apply(p)
+                };
+                d.color.scale(d.density.pattern.value(q))
             };
             c *= lc;
         }
@@ -189,6 +198,7 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
             em * (-ext).scale(d0).exp().scale(iv.ds)
         };
         iv.samples += 1;
+        iv.taken += 1;
         if !method3 {
             iv.te += c;
             iv.te2 += c * c;

@@ -1,0 +1,74 @@
+//! The overhead ratio (issue 10): the time a method spends per ray against
+//! the bare cost of the same density and source evaluations, uniform draws
+//! and exp calls called directly in a flat loop ([`Plan::bare`]).
+//!
+//! Estimates and bare loops are timed in alternating blocks over the same
+//! seeds, so that machine load affects both alike; the ratio is the median
+//! over blocks of (estimate time)/(bare time).
+
+use crate::sampling::{BareWork, Plan, Seeded, Workspace};
+use std::time::Instant;
+
+/// One overhead measurement.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Overhead {
+    /// Median ns per ray of the estimates.
+    pub method_ns: f64,
+    /// Median ns per ray of the bare work.
+    pub bare_ns: f64,
+    /// Median of the per-block ratios.
+    pub ratio: f64,
+    /// Mean view-ray samples per ray.
+    pub samples: f64,
+}
+
+fn median(mut v: Vec<f64>) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let n = v.len();
+    if n % 2 == 1 {
+        v[n / 2]
+    } else {
+        0.5 * (v[n / 2 - 1] + v[n / 2])
+    }
+}
+
+/// Measures `plan` over `blocks` blocks of `per_block` rays.
+pub fn overhead(plan: &Plan, blocks: usize, per_block: usize) -> Overhead {
+    let mut ws = Workspace::new();
+    // The work of every seed, recorded once.
+    let works: Vec<BareWork> = (0..per_block as u64)
+        .map(|s| {
+            plan.estimate(Seeded::new(s), &mut ws);
+            plan.work_of_last(&ws)
+        })
+        .collect();
+    let samples = works
+        .iter()
+        .map(|w| w.taken.iter().map(|&n| n as f64).sum::<f64>())
+        .sum::<f64>()
+        / per_block as f64;
+    let (mut m, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    let mut sink = 0.0;
+    for _ in 0..blocks {
+        let t = Instant::now();
+        for s in 0..per_block as u64 {
+            sink += plan.estimate(Seeded::new(s), &mut ws).radiance[0];
+        }
+        let tm = t.elapsed().as_nanos() as f64 / per_block as f64;
+        let t = Instant::now();
+        for (s, w) in works.iter().enumerate() {
+            sink += plan.bare(Seeded::new(s as u64), &mut ws, w);
+        }
+        let tb = t.elapsed().as_nanos() as f64 / per_block as f64;
+        m.push(tm);
+        b.push(tb);
+        r.push(tm / tb);
+    }
+    std::hint::black_box(sink);
+    Overhead {
+        method_ns: median(m),
+        bare_ns: median(b),
+        ratio: median(r),
+        samples,
+    }
+}

@@ -1,0 +1,83 @@
+//! `mediabench bench`: the overhead ratio of each method against the bare
+//! cost of its density and source evaluations (issue 10).
+
+use anyhow::Result;
+use mediabench::bench::overhead;
+use mediabench::sampling::{MethodConfig, Plan, ProfileId};
+use mediabench::scene::catalogue;
+
+/// The four representative scenes and whether the ratio has a target there.
+const SCENES: &[(&str, &str, bool)] = &[
+    ("absemit", "constant", false),
+    ("grad", "gradient", true),
+    ("spot1soft", "one soft spot", true),
+    ("spot8", "eight spots", true),
+];
+
+/// (label, method, extra keywords): pov-3.8 defaults and two heavier settings.
+const CONFIGS: &[(&str, &str, &[(&str, &str)])] = &[
+    ("m1 default", "1", &[]),
+    ("m1 i4 s40", "1", &[("intervals", "4"), ("samples", "40")]),
+    (
+        "m1 s2,64",
+        "1",
+        &[("samples", "2,64"), ("variance", "1e-6")],
+    ),
+    ("m2 default", "2", &[]),
+    ("m2 i4 s40", "2", &[("intervals", "4"), ("samples", "40")]),
+    (
+        "m2 s2,64",
+        "2",
+        &[("samples", "2,64"), ("variance", "1e-6")],
+    ),
+    ("m3 default", "3", &[]),
+    ("m3 s20 aa5", "3", &[("samples", "20"), ("aa_level", "5")]),
+    (
+        "m3 aa6 t.01",
+        "3",
+        &[("aa_level", "6"), ("aa_threshold", "0.01")],
+    ),
+];
+
+pub fn run(blocks: usize, per_block: usize) -> Result<u8> {
+    println!(
+        "{:<10} {:<14} {:>9} {:>10} {:>10} {:>7} {:>7}  target",
+        "scene", "config", "samples", "method ns", "bare ns", "ratio", "target"
+    );
+    for &(name, kind, targeted) in SCENES {
+        let scene = catalogue::get(name).expect("catalogue scene")?;
+        for &(label, method, sets) in CONFIGS {
+            let mut cfg = MethodConfig::new(ProfileId::Pov38);
+            cfg.settings.set("method", method)?;
+            for (k, v) in sets {
+                cfg.settings.set(k, v)?;
+            }
+            let plan = Plan::new(&scene, &cfg)?;
+            let o = overhead(&plan, blocks, per_block);
+            let target = if !targeted {
+                None
+            } else if method == "3" {
+                Some(1.3)
+            } else {
+                Some(1.15)
+            };
+            let verdict = match target {
+                None => format!("none ({kind})"),
+                Some(t) if o.ratio <= t => "met".to_string(),
+                Some(_) => "NOT met".to_string(),
+            };
+            println!(
+                "{:<10} {:<14} {:>9.1} {:>10.1} {:>10.1} {:>7.3} {:>7}  {}",
+                name,
+                label,
+                o.samples,
+                o.method_ns,
+                o.bare_ns,
+                o.ratio,
+                target.map_or("-".into(), |t| format!("{t}")),
+                verdict
+            );
+        }
+    }
+    Ok(0)
+}
