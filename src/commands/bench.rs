@@ -14,8 +14,11 @@ const SCENES: &[(&str, &str, bool)] = &[
     ("spot8", "eight spots", true),
 ];
 
-/// (label, method, extra keywords): pov-3.8 defaults and two heavier settings.
-const CONFIGS: &[(&str, &str, &[(&str, &str)])] = &[
+/// A benchmark configuration: label, method, extra keywords.
+type BenchConfig = (&'static str, &'static str, &'static [(&'static str, &'static str)]);
+
+/// pov-3.8 defaults and two heavier settings per method.
+const CONFIGS: &[BenchConfig] = &[
     ("m1 default", "1", &[]),
     ("m1 i4 s40", "1", &[("intervals", "4"), ("samples", "40")]),
     (
