@@ -15,7 +15,11 @@ const SCENES: &[(&str, &str, bool)] = &[
 ];
 
 /// A benchmark configuration: label, method, extra keywords.
-type BenchConfig = (&'static str, &'static str, &'static [(&'static str, &'static str)]);
+type BenchConfig = (
+    &'static str,
+    &'static str,
+    &'static [(&'static str, &'static str)],
+);
 
 /// pov-3.8 defaults and two heavier settings per method.
 const CONFIGS: &[BenchConfig] = &[

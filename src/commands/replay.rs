@@ -42,6 +42,7 @@ pub fn run(a: ReplayArgs) -> Result<u8> {
             }
         }
     }
+    let start = std::time::Instant::now();
     let img = match a.camera_size {
         None => {
             let plan =
@@ -56,6 +57,7 @@ pub fn run(a: ReplayArgs) -> Result<u8> {
             )
         }
     };
+    let traced = start.elapsed();
     for out in &a.out {
         let r = if out.extension().and_then(|e| e.to_str()) == Some("png") {
             img.write_png(out)
@@ -82,5 +84,7 @@ pub fn run(a: ReplayArgs) -> Result<u8> {
         "mean rgb       {:.9} {:.9} {:.9}",
         mean[0], mean[1], mean[2]
     );
+    println!("trace seconds  {:.6}", traced.as_secs_f64());
+    println!("ns per ray     {:.1}", traced.as_secs_f64() * 1e9 / n);
     Ok(0)
 }
