@@ -10,6 +10,7 @@
 //! | gradient | r = q·v crossing 1, 2, 3, … (wrap), 0, −1.00001k and −1.00001k − 1 (POV-Ray's ramp_wave) |
 //! | spherical | |q| = 1, and the closest approach to the centre (the cusp) |
 //! | linear | the clip at 0 |
+//! | exponential | no kink; where it has decayed by e^{−ℓ}, ℓ = 1/4, 1/2, …, 512, from the range's dense end (its length scale) |
 //! | gaussian | the closest approach and ±1, 2, 4, 8 widths from it |
 //! | bands | every half period |
 //! | noise | every lattice plane (C² joins) |
@@ -151,7 +152,27 @@ impl<'a> LineDensity<'a> {
             n
         };
         match &self.density.pattern {
-            Pattern::Constant | Pattern::Exponential { .. } => 0.0,
+            Pattern::Constant => 0.0,
+            Pattern::Exponential { axis, height } => {
+                // Not a kink: the decay's own length scale. ρ = e^{−s(t)},
+                // s affine; points where ρ has fallen by e^{−ℓ} from its
+                // value at the dense end of [lo, hi], ℓ = 1/4, 1/2, 1, …,
+                // 512, so a decay far shorter than the range (height fog
+                // on a 2e10 sky ray) lies inside the first elements
+                // instead of between two sample points.
+                let s1 = q1.dot(*axis) / height;
+                if !(s1 != 0.0 && s1.is_finite() && hi > lo) {
+                    return 0.0;
+                }
+                let mut n = 0.0;
+                for t in exp_levels(s1, lo, hi) {
+                    n += 1.0;
+                    if let Some(o) = out.as_deref_mut() {
+                        o.push(t);
+                    }
+                }
+                n
+            }
             Pattern::Gradient { vector } => {
                 let (r0, r1) = (q0.dot(*vector), q1.dot(*vector));
                 let mut n = lattice_hits(
@@ -448,23 +469,52 @@ impl<'a> LineDensity<'a> {
         }
     }
 
+    /// True when a breakpoint of this density lies strictly inside
+    /// (a, b). Breakpoints at a or b themselves (a piece of a partition
+    /// made from them) do not count.
+    pub fn break_inside(&self, a: f64, b: f64) -> bool {
+        let n = self.breaks(a, b, None);
+        if n == 0.0 {
+            return false;
+        }
+        if n > 8.0 {
+            return true;
+        }
+        let mut v = Vec::with_capacity(8);
+        self.breaks(a, b, Some(&mut v));
+        v.iter().any(|&t| t > a && t < b)
+    }
+
     /// Bounds [lo, hi] of the pattern value (before the colour) over
-    /// t ∈ [a, b]. Always valid; tight for the monotone patterns.
+    /// t ∈ [a, b]. Always valid. Tight for the monotone patterns and, on a
+    /// stretch without an interior breakpoint, for every pattern (they
+    /// shrink onto the values as the stretch shrinks).
     pub fn bounds(&self, a: f64, b: f64) -> (f64, f64) {
         let (q0, q1) = (self.q0, self.q1);
         let pat = &self.density.pattern;
         let at = |t: f64| pat.value(self.q(t));
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
         match pat {
             Pattern::Constant => (1.0, 1.0),
-            Pattern::Gradient { .. } => {
-                if self.breaks(a, b, None) == 0.0 {
-                    let (x, y) = (at(a), at(b));
-                    (x.min(y), x.max(y))
-                } else {
-                    (0.0, 1.0)
+            Pattern::Gradient { vector } => {
+                if self.break_inside(a, b) || !(b - a).is_finite() {
+                    return (0.0, 1.0);
                 }
+                // Between wraps the value is r(t) less a constant, r
+                // affine with slope r₁, then clamped to [0, 1] (monotone).
+                // Taken from the midpoint, so a piece that ends on a wrap
+                // is bounded by its own side's limit.
+                let r1 = q1.dot(*vector).abs();
+                let m = 0.5 * (a + b);
+                let v = at(m);
+                let h = 0.5 * (b - a) * r1;
+                let slack = 4.0 * f64::EPSILON * (1.0 + self.q(m).dot(*vector).abs());
+                (
+                    (v - h - slack).clamp(0.0, 1.0),
+                    (v + h + slack).clamp(0.0, 1.0),
+                )
             }
-            Pattern::Linear { .. } | Pattern::Exponential { .. } => {
+            Pattern::Linear { .. } => {
                 let (x, y) = (at(a), at(b));
                 let lo = x.min(y);
                 // The clip at 0 keeps a linear density monotone on each
@@ -475,6 +525,10 @@ impl<'a> LineDensity<'a> {
                     lo
                 };
                 (lo, x.max(y))
+            }
+            Pattern::Exponential { .. } => {
+                let (x, y) = (at(a), at(b));
+                (x.min(y), x.max(y))
             }
             Pattern::Spherical | Pattern::Gaussian { .. } => {
                 let tc = closest(q0, q1).unwrap_or(a).clamp(a, b);
@@ -489,13 +543,116 @@ impl<'a> LineDensity<'a> {
                     _ => unreachable!(),
                 }
             }
-            Pattern::Checker { low } => (low.min(1.0), low.max(1.0)),
-            Pattern::Bands { .. }
-            | Pattern::Noise { .. }
-            | Pattern::Step { .. }
-            | Pattern::Shell { .. } => (0.0, 1.0),
+            Pattern::Bands { axis, frequency } => {
+                // (1 + sin φ)/2 with φ affine in t: the extremes are at the
+                // ends or at the crests and troughs inside.
+                let w = std::f64::consts::TAU * frequency;
+                let (pa, pb) = (w * self.q(a).dot(*axis), w * self.q(b).dot(*axis));
+                let (pl, ph) = (pa.min(pb), pa.max(pb));
+                if !(ph - pl < 64.0) || !pl.is_finite() {
+                    return (0.0, 1.0);
+                }
+                let (sa, sb) = (pl.sin(), ph.sin());
+                let mut lo = sa.min(sb);
+                let mut hi = sa.max(sb);
+                let half_pi = std::f64::consts::FRAC_PI_2;
+                let tau = std::f64::consts::TAU;
+                // A crest φ = π/2 + 2πk or a trough φ = −π/2 + 2πk inside.
+                if ((pl - half_pi) / tau).ceil() <= ((ph - half_pi) / tau).floor() {
+                    hi = 1.0;
+                }
+                if ((pl + half_pi) / tau).ceil() <= ((ph + half_pi) / tau).floor() {
+                    lo = -1.0;
+                }
+                // Rounding of φ far from the origin: widen by its ulps.
+                let slack = 4.0 * f64::EPSILON * ph.abs().max(pl.abs()).max(1.0);
+                (
+                    (0.5 * (1.0 + lo) - slack).max(0.0),
+                    (0.5 * (1.0 + hi) + slack).min(1.0),
+                )
+            }
+            Pattern::Step { .. } | Pattern::Shell { .. } | Pattern::Checker { .. } => {
+                // Piecewise constant: one value on a stretch without an
+                // interior breakpoint.
+                if !self.break_inside(a, b) && (b - a).is_finite() {
+                    let v = at(0.5 * (a + b));
+                    return (v, v);
+                }
+                match pat {
+                    Pattern::Checker { low } => (low.min(1.0), low.max(1.0)),
+                    _ => (0.0, 1.0),
+                }
+            }
+            Pattern::Noise { .. } => {
+                if self.break_inside(a, b) || !(b - a).is_finite() {
+                    return (0.0, 1.0);
+                }
+                self.noise_bounds(a, b)
+            }
         }
     }
+
+    /// Bounds of value noise on a stretch inside one lattice cell. There
+    /// the value is the trilinear blend of the cell's 8 lattice values
+    /// with weights fade(u), fade(v), fade(w); fade is monotone on [0, 1]
+    /// and each coordinate is monotone along the line, so the fade weights
+    /// range over a box, and a multilinear function takes its extremes at
+    /// the box's corners. The lattice values are the noise at the cell's
+    /// integer corners (fade(0) = 0).
+    fn noise_bounds(&self, a: f64, b: f64) -> (f64, f64) {
+        let pat = &self.density.pattern;
+        let qm = self.q(0.5 * (a + b));
+        let base = [qm.x.floor(), qm.y.floor(), qm.z.floor()];
+        let (qa, qb) = (self.q(a), self.q(b));
+        let fade = |t: f64| {
+            let t = t.clamp(0.0, 1.0);
+            t * t * t * (t * (t * 6.0 - 15.0) + 10.0)
+        };
+        let mut range = [[0.0; 2]; 3];
+        for i in 0..3 {
+            let (x, y) = (qa.axis(i) - base[i], qb.axis(i) - base[i]);
+            range[i] = [fade(x.min(y)), fade(x.max(y))];
+        }
+        let mut corner = [0.0; 8];
+        for (k, c) in corner.iter_mut().enumerate() {
+            let p = Vec3::new(
+                base[0] + (k & 1) as f64,
+                base[1] + ((k >> 1) & 1) as f64,
+                base[2] + ((k >> 2) & 1) as f64,
+            );
+            *c = pat.value(p);
+        }
+        let lerp = |x: f64, y: f64, t: f64| x + (y - x) * t;
+        let (mut lo, mut hi) = (f64::INFINITY, f64::NEG_INFINITY);
+        for k in 0..8 {
+            let (u, v, w) = (
+                range[0][k & 1],
+                range[1][(k >> 1) & 1],
+                range[2][(k >> 2) & 1],
+            );
+            let x00 = lerp(corner[0], corner[1], u);
+            let x10 = lerp(corner[2], corner[3], u);
+            let x01 = lerp(corner[4], corner[5], u);
+            let x11 = lerp(corner[6], corner[7], u);
+            let val = lerp(lerp(x00, x10, v), lerp(x01, x11, v), w);
+            lo = lo.min(val);
+            hi = hi.max(val);
+        }
+        let slack = 8.0 * f64::EPSILON;
+        ((lo - slack).max(0.0), (hi + slack).min(1.0))
+    }
+}
+
+/// The points of [lo, hi] where an exponential ρ = e^{−s(t)} with slope
+/// s₁ has fallen by e^{−ℓ}, ℓ = 1/4, 1/2, …, 512, from its value at the
+/// dense end of [lo, hi].
+fn exp_levels(s1: f64, lo: f64, hi: f64) -> impl Iterator<Item = f64> {
+    let scale = 1.0 / s1.abs();
+    (-2..=9).filter_map(move |k| {
+        let d = scale * 2f64.powi(k);
+        let t = if s1 > 0.0 { lo + d } else { hi - d };
+        (t > lo && t < hi).then_some(t)
+    })
 }
 
 /// The t where the line o + t·d crosses the cone about `axis` (unit) with
@@ -609,5 +766,124 @@ mod tests {
             let lin = 0.5 * (f(a + 1e-9 * (b - a)) + f(b - 1e-9 * (b - a)));
             assert!((f(m) - lin).abs() < 1e-6, "{a} {b}");
         }
+    }
+
+    /// A small deterministic generator for the property tests.
+    fn lcg(state: &mut u64) -> f64 {
+        *state = state
+            .wrapping_mul(6364136223846793005)
+            .wrapping_add(1442695040888963407);
+        (*state >> 11) as f64 / (1u64 << 53) as f64
+    }
+
+    fn patterns() -> Vec<Pattern> {
+        vec![
+            Pattern::Gradient {
+                vector: Vec3::new(0.3, -0.5, 1.1),
+            },
+            Pattern::Spherical,
+            Pattern::Linear {
+                axis: Vec3::new(0.0, 1.0, 0.0),
+                offset: 0.4,
+                slope: -0.7,
+            },
+            Pattern::Exponential {
+                axis: Vec3::new(0.0, 1.0, 0.0),
+                height: 0.3,
+            },
+            Pattern::Gaussian { width: 0.2 },
+            Pattern::Bands {
+                axis: Vec3::new(1.0, 0.0, 0.0),
+                frequency: 1.7,
+            },
+            Pattern::Noise { seed: 9 },
+            Pattern::Step {
+                min: Vec3::new(-0.5, -0.4, -0.3),
+                max: Vec3::new(0.2, 0.6, 0.5),
+            },
+            Pattern::Shell {
+                radius: 0.7,
+                thickness: 0.1,
+            },
+            Pattern::Checker { low: 0.25 },
+        ]
+    }
+
+    #[test]
+    fn bounds_hold_and_shrink_onto_the_values() {
+        // Random lines and stretches, fixed seed: every sampled value lies
+        // inside the bounds (to rounding); on a short stretch without an interior
+        // breakpoint the bounds are within 1e-3 of the sampled range.
+        let mut st = 12345u64;
+        for pat in patterns() {
+            let mut den = Density::new(pat.clone());
+            den.inverse = den
+                .inverse
+                .then_scale(Vec3::new(0.6, 0.8, 0.7))
+                .then_translate(Vec3::new(0.1, -0.2, 0.3));
+            for _ in 0..200 {
+                let o = Vec3::new(
+                    2.0 * lcg(&mut st) - 1.0,
+                    2.0 * lcg(&mut st) - 1.0,
+                    2.0 * lcg(&mut st) - 1.0,
+                );
+                let d = Vec3::new(lcg(&mut st) - 0.5, lcg(&mut st) - 0.5, lcg(&mut st) - 0.5);
+                let d = d * (1.0 / d.length());
+                let ld = LineDensity::new(&den, o, d);
+                let a = 2.0 * lcg(&mut st) - 1.0;
+                let len = if lcg(&mut st) < 0.5 { 1e-3 } else { 2.0 };
+                let b = a + len * lcg(&mut st);
+                let (lo, hi) = ld.bounds(a, b);
+                let (mut vl, mut vh) = (f64::INFINITY, f64::NEG_INFINITY);
+                for k in 0..=64 {
+                    let t = a + (b - a) * k as f64 / 64.0;
+                    let v = den.value(o + d * t);
+                    vl = vl.min(v);
+                    vh = vh.max(v);
+                    // Up to rounding: the bounds evaluate the pattern
+                    // point as q₀ + t·q₁, the density as A·(o + t·d) + b.
+                    let slack = 1e-12 * v.abs().max(1.0);
+                    assert!(
+                        v >= lo - slack && v <= hi + slack,
+                        "{pat:?}: value {v} at {t} outside [{lo}, {hi}] on [{a}, {b}]"
+                    );
+                }
+                if len == 1e-3 && !ld.break_inside(a, b) {
+                    assert!(
+                        lo >= vl - 1e-3 && hi <= vh + 1e-3,
+                        "{pat:?}: loose bounds [{lo}, {hi}] for [{vl}, {vh}]"
+                    );
+                }
+            }
+        }
+    }
+
+    #[test]
+    fn an_exponential_marks_its_decay_scale() {
+        // ρ = e^{−y/50} on y = t/2: scale 100 along the ray; from the
+        // dense end, points where ρ has fallen by e^{−1/4} … e^{−512}.
+        let d = Density::new(Pattern::Exponential {
+            axis: Vec3::new(0.0, 1.0, 0.0),
+            height: 50.0,
+        });
+        let dir = Vec3::new(0.0, 0.5, 0.75f64.sqrt());
+        let l = LineDensity::new(&d, Vec3::new(0.0, 0.0, 0.0), dir);
+        let mut v = Vec::new();
+        let n = l.breaks(0.0, 2e10, Some(&mut v));
+        assert_eq!(n as usize, 12);
+        v.sort_by(f64::total_cmp);
+        for (k, t) in v.iter().enumerate() {
+            let want = 100.0 * 2f64.powi(k as i32 - 2);
+            assert!((t - want).abs() <= 1e-12 * want, "{v:?}");
+        }
+        // A ray going down the fog: measured from the far (dense) end.
+        let l = LineDensity::new(&d, Vec3::new(0.0, 0.0, 0.0), dir * -1.0);
+        let mut v = Vec::new();
+        l.breaks(0.0, 1000.0, Some(&mut v));
+        assert!(v.iter().any(|&t| (t - 900.0).abs() < 1e-9), "{v:?}");
+        // No kink: the bounds ignore these points.
+        let (lo, hi) = l.bounds(0.0, 1000.0);
+        assert_eq!(lo, 1.0);
+        assert!((hi - 10f64.exp()).abs() <= 1e-12 * hi);
     }
 }

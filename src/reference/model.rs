@@ -87,6 +87,20 @@ pub enum ModelError {
     Segment(#[from] SegmentError),
 }
 
+/// Bounds of the source term S over a stretch of the view ray.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct SourceBounds {
+    pub lo: V3,
+    pub hi: V3,
+    /// An upper bound of ∫ S over the stretch: the emission bound times
+    /// its length plus each light's bound times the length of its own
+    /// window's overlap with the stretch.
+    pub hi_integral: V3,
+    /// Some light may add to S on the stretch (its lower bound then takes
+    /// the light's part as 0).
+    pub light: bool,
+}
+
 /// Density, extinction, emission and scattering at a point.
 #[derive(Clone, Copy, Debug, Default)]
 pub struct Coeffs {
@@ -335,14 +349,28 @@ impl Model {
         x: f64,
         lit: bool,
         scratch: &mut Vec<V3>,
-        mut shadow: impl FnMut(usize, Vec3, &LightRay, f64, V3) -> V3,
+        shadow: impl FnMut(usize, Vec3, &LightRay, f64, V3) -> V3,
     ) -> V3 {
+        self.source_coeffs(x, lit, scratch, shadow).0
+    }
+
+    /// As [`Model::source`], with the coefficients at the point and the
+    /// set of lights whose unshadowed in-scatter there is not 0 (bit j for
+    /// light j; lights past the 64th always set bit 63).
+    pub fn source_coeffs(
+        &self,
+        x: f64,
+        lit: bool,
+        scratch: &mut Vec<V3>,
+        mut shadow: impl FnMut(usize, Vec3, &LightRay, f64, V3) -> V3,
+    ) -> (V3, Coeffs, u64) {
         let p = self.at(x);
         let weighted = self.phase_mix == PhaseMix::Weighted;
         let k = self.coeffs(p, weighted.then_some(&mut *scratch));
         let mut s = k.emission;
+        let mut reached = 0u64;
         if !(lit && self.lit) || k.scattering == [0.0; 3] && !weighted {
-            return s;
+            return (s, k, reached);
         }
         for j in 0..self.lights.len() {
             let Some((mut col, lr)) = self.light_at(j, x, p) else {
@@ -372,6 +400,7 @@ impl Model {
             if unshadowed == [0.0; 3] {
                 continue;
             }
+            reached |= 1u64 << j.min(63);
             if let Some(len) = self.shadow_length(j, p, &lr) {
                 col = shadow(j, p, &lr, len, unshadowed);
             } else {
@@ -381,7 +410,29 @@ impl Model {
                 s[c] += unshadowed[c] * col[c];
             }
         }
-        s
+        (s, k, reached)
+    }
+
+    /// A per-channel measure of how much medium there is at a point, for
+    /// telling whether samples have seen a density feature: emission +
+    /// scattering + extinction.
+    pub fn activity(k: &Coeffs) -> V3 {
+        std::array::from_fn(|c| k.emission[c] + k.scattering[c] + k.extinction[c])
+    }
+
+    /// Bounds of [`Model::activity`] over [a, b] of the view ray.
+    pub fn activity_bounds(&self, a: f64, b: f64) -> (V3, V3) {
+        let (o, d) = (self.ray.origin, self.ray.direction);
+        let (mut lo, mut hi) = ([0.0; 3], [0.0; 3]);
+        for m in &self.media {
+            let (rl, rh) = Self::rho_bounds(m, o, d, a, b);
+            for c in 0..3 {
+                let w = m.emission[c] + m.scattering[c] + m.extinction[c];
+                lo[c] += rl[c] * w;
+                hi[c] += rh[c] * w;
+            }
+        }
+        (lo, hi)
     }
 
     /// The densities of the media with extinction, seen along a line.
@@ -435,13 +486,46 @@ impl Model {
     /// An upper bound of S over [a, b] on the view ray (emission bound plus
     /// every light's largest possible in-scatter, shadows taken as 1).
     pub fn source_sup(&self, a: f64, b: f64) -> V3 {
+        self.source_bounds(a, b, true).hi
+    }
+
+    /// True when every medium's density is constant over [a, b] of the
+    /// view ray, as far as the densities' bounds can tell.
+    pub fn densities_flat(&self, a: f64, b: f64) -> bool {
         let (o, d) = (self.ray.origin, self.ray.direction);
+        self.media.iter().all(|m| {
+            let (rl, rh) = Self::rho_bounds(m, o, d, a, b);
+            (0..3).all(|c| rh[c] - rl[c] <= 64.0 * f64::EPSILON * rh[c].abs())
+        })
+    }
+
+    /// Bounds [lo, hi] of S almost everywhere on [a, b] of the view ray
+    /// (single points, such as a window end that only touches the
+    /// stretch, may escape them: they do not change an integral), per
+    /// channel, with
+    /// the lights only when `lit` (as [`Model::source`]). The emission
+    /// part is bounded through the densities' bounds; each light adds
+    /// between 0 and its largest possible in-scatter (shadows taken as 1,
+    /// fade at the closest distance), and nothing when the stretch lies
+    /// wholly outside its window, its cone or its cylinder. Valid for any
+    /// stretch; colours and coefficients are non-negative (scene files
+    /// enforce it).
+    pub fn source_bounds(&self, a: f64, b: f64, lit: bool) -> SourceBounds {
+        let (o, d) = (self.ray.origin, self.ray.direction);
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        let mut lo = [0.0; 3];
         let mut s = [0.0; 3];
         let mut sc = [0.0; 3];
         let mut kmax = 0.0f64;
+        let need_light = lit && self.lit;
         for m in &self.media {
-            let (_, rh) = Self::rho_bounds(m, o, d, a, b);
+            if m.emission == [0.0; 3] && !(need_light && m.scatters) {
+                kmax += phase_sup(&m.phase);
+                continue;
+            }
+            let (rl, rh) = Self::rho_bounds(m, o, d, a, b);
             for c in 0..3 {
+                lo[c] += rl[c] * m.emission[c].abs();
                 s[c] += rh[c] * m.emission[c].abs();
                 sc[c] += rh[c] * m.scattering[c].abs();
             }
@@ -455,43 +539,171 @@ impl Model {
                 .fold(0.0, f64::max),
             _ => kmax / self.phase_divisor,
         };
-        if !self.lit {
-            return s;
-        }
-        for l in &self.lights {
-            let Some((w0, w1)) = l.window else { continue };
-            let (lo, hi) = (a.max(w0), b.min(w1));
-            if lo > hi {
-                continue;
-            }
-            // The closest distance from the light to the stretch.
-            let loc = l.prepared.light.location;
-            let tc = (loc - o).dot(d).clamp(lo, hi);
-            let dmin = (self.ray.at(tc) - loc).length();
-            let light = &l.prepared.light;
-            // A cylinder light's distance is measured along its axis, which
-            // can be shorter than dmin: use the largest fade then.
-            let cylinder = matches!(light.kind, LightKind::Cylinder { .. });
-            let att = if light.inverse_square {
-                if cylinder {
-                    f64::INFINITY
-                } else {
-                    1.0 / (dmin * dmin)
-                }
-            } else if light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
-                if cylinder {
-                    2.0
-                } else {
-                    2.0 / (1.0 + (dmin / light.fade_distance.abs()).powf(light.fade_power))
-                }
-            } else {
-                1.0
+        let mut reached = false;
+        let mut hi_integral: V3 = std::array::from_fn(|c| s[c] * (b - a));
+        if !need_light || sc == [0.0; 3] {
+            return SourceBounds {
+                lo,
+                hi: s,
+                hi_integral,
+                light: reached,
             };
+        }
+        for j in 0..self.lights.len() {
+            let Some((att, len)) = self.light_reach(j, a, b) else {
+                continue;
+            };
+            let col = self.lights[j].color;
             for c in 0..3 {
-                s[c] += kmax * sc[c] * att * l.color[c].abs();
+                let add = kmax * sc[c] * att * col[c].abs();
+                s[c] += add;
+                hi_integral[c] += add * len;
+            }
+            reached = true;
+        }
+        SourceBounds {
+            lo,
+            hi: s,
+            hi_integral,
+            light: reached,
+        }
+    }
+
+    /// Whether light j can reach the view ray's stretch [a, b]: `None`
+    /// when it cannot (outside its window, or [`Model::dark_stretch`]),
+    /// else the largest attenuation it can have there (fade at the closest
+    /// distance, falloff taken as 1) and the length of its window's
+    /// overlap with the stretch.
+    pub fn light_reach(&self, j: usize, a: f64, b: f64) -> Option<(f64, f64)> {
+        let l = &self.lights[j];
+        let (o, d) = (self.ray.origin, self.ray.direction);
+        let (w0, w1) = l.window?;
+        let (lo, hi) = (a.max(w0), b.min(w1));
+        // A window that only touches the stretch at one point adds
+        // nothing to an integral over it.
+        if !(lo < hi || a == b && lo == hi) || self.dark_stretch(j, lo, hi) {
+            return None;
+        }
+        // The closest distance from the light to the stretch.
+        let loc = l.prepared.light.location;
+        let tc = (loc - o).dot(d).clamp(lo, hi);
+        let dmin = (self.ray.at(tc) - loc).length();
+        let light = &l.prepared.light;
+        // A cylinder light's distance is measured along its axis, which
+        // can be shorter than dmin: use the largest fade then.
+        let cylinder = matches!(light.kind, LightKind::Cylinder { .. });
+        let att = if light.inverse_square {
+            if cylinder {
+                f64::INFINITY
+            } else {
+                1.0 / (dmin * dmin)
+            }
+        } else if light.fade_power > 0.0 && light.fade_distance.abs() > 1e-10 {
+            if cylinder {
+                2.0
+            } else {
+                2.0 / (1.0 + (dmin / light.fade_distance.abs()).powf(light.fade_power))
+            }
+        } else {
+            1.0
+        };
+        Some((att, hi - lo))
+    }
+
+    /// An upper bound of ∫ k·σ_s ⊙ L_j over [a, b] for light j alone
+    /// (shadows taken as 1); 0 where it cannot reach.
+    pub fn light_integral_bound(&self, j: usize, a: f64, b: f64) -> V3 {
+        let Some((att, len)) = self.light_reach(j, a, b) else {
+            return [0.0; 3];
+        };
+        let (o, d) = (self.ray.origin, self.ray.direction);
+        let (a, b) = if a <= b { (a, b) } else { (b, a) };
+        let mut sc = [0.0; 3];
+        let mut ksum = 0.0f64;
+        let mut kmax = 0.0f64;
+        for m in &self.media {
+            let k = phase_sup(&m.phase);
+            ksum += k;
+            kmax = kmax.max(k);
+            if m.scatters {
+                let (_, rh) = Self::rho_bounds(m, o, d, a, b);
+                for c in 0..3 {
+                    sc[c] += rh[c] * m.scattering[c].abs();
+                }
             }
         }
-        s
+        let k = match self.phase_mix {
+            PhaseMix::Weighted => kmax,
+            _ => ksum / self.phase_divisor,
+        };
+        let col = self.lights[j].color;
+        std::array::from_fn(|c| k * sc[c] * att * col[c].abs() * len)
+    }
+
+    /// True when light j cannot reach any point of the view ray's stretch
+    /// [a, b]: the stretch crosses neither the light's falloff cone (or
+    /// cylinder) nor the plane through the light across its axis, and its
+    /// midpoint lies outside. Spot and cylinder lights only; the geometric
+    /// test alone decides, never an attenuation that underflowed.
+    pub fn dark_stretch(&self, j: usize, a: f64, b: f64) -> bool {
+        let l = &self.lights[j].prepared;
+        let (o, d) = (self.ray.origin, self.ray.direction);
+        let loc = l.light.location;
+        let axis = l.axis;
+        let mut cuts = Vec::new();
+        let outside = |p: Vec3| -> Option<bool> {
+            let v = p - loc;
+            match l.light.kind {
+                LightKind::Point => None,
+                LightKind::Spot {
+                    cos_radius,
+                    cos_falloff,
+                    ..
+                } => {
+                    let len = v.length();
+                    if !(len > 0.0) {
+                        return Some(false);
+                    }
+                    let cos_theta = v.dot(axis) / len;
+                    if cos_theta <= 0.0 {
+                        return Some(true);
+                    }
+                    if !(cos_radius > 0.0) {
+                        return Some(false);
+                    }
+                    // 1 − cos θ from the perpendicular part, as in
+                    // `attenuation`.
+                    let k = v.dot(axis);
+                    let perp = v - axis * k;
+                    let one_minus = perp.dot(perp) / (len * len) / (1.0 + cos_theta);
+                    Some(one_minus > 1.0 - cos_falloff)
+                }
+                LightKind::Cylinder { falloff, .. } => {
+                    let k = v.dot(axis);
+                    if k <= 0.0 {
+                        return Some(true);
+                    }
+                    let perp = v - axis * k;
+                    Some(perp.length() >= falloff)
+                }
+            }
+        };
+        let mid = self.ray.at(0.5 * (a + b));
+        if outside(mid) != Some(true) {
+            return false;
+        }
+        match l.light.kind {
+            LightKind::Point => return false,
+            LightKind::Spot { cos_falloff, .. } => {
+                super::features::cone_crossings(o, d, loc, axis, cos_falloff, &mut cuts);
+                super::features::cone_crossings(o, d, loc, axis, 0.0, &mut cuts);
+            }
+            LightKind::Cylinder { falloff, .. } => {
+                super::features::cylinder_crossings(o, d, loc, axis, falloff, &mut cuts);
+                super::features::cone_crossings(o, d, loc, axis, 0.0, &mut cuts);
+            }
+        }
+        !cuts.iter().any(|&t| t > a && t < b)
     }
 }
 

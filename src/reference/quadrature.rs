@@ -26,6 +26,29 @@
 //! shadow-ray error propagated (|T·k·σ_s·L_j·T_sh|·δτ_sh); and, when the
 //! ray is too long to enumerate its breakpoints, the far-field error.
 //!
+//! **Features between the nodes.** |K15 − G7| and a Chebyshev tail only
+//! know what their sample points saw: a height fog decaying over 100 units
+//! of a 2e10 sky ray gives 0 at every node of [0, 2e10], hence a value of
+//! 0 with an error of 0. Two defences, each enough on its own for that
+//! case:
+//!
+//! - every density's own length scale is a breakpoint (for the
+//!   exponential, where it has decayed by e^{−1/4} … e^{−512};
+//!   [`super::features`]);
+//! - a rigorous guard in all three rules (the optical-depth leaves, the
+//!   shadow rays' GK15, the radiance elements; [`super::moments`] uses the
+//!   same one): where the samples may have missed part of the integrand
+//!   (the density bounds of the element reach more than 16 times above
+//!   every sample, or the samples agree to rounding while the bounds do
+//!   not), the element's error becomes a rigorous bound from the
+//!   densities' and the source's bounds
+//!   ([`super::model::Model::source_bounds`]), and the element is split
+//!   like any other. The bounds are tight on a stretch without a
+//!   breakpoint, so the splits home in on the missed feature; where a
+//!   bound stays loose the splits stop after a budget and the bound stays
+//!   in the reported error, which can then exceed the tolerance but is
+//!   never below the true error.
+//!
 //! **Very long rays.** When the partition would need more than
 //! `Settings::break_limit` points (a gradient wrap on a 2e10 sky ray), the
 //! ray is split at x₀, past which every density is constant or periodic
@@ -38,7 +61,7 @@
 //! which goes into the error (the result is then flagged unconverged if
 //! the bound exceeds the tolerance).
 
-use super::model::Model;
+use super::model::{Coeffs, Model};
 use super::rules::{gk15_combine, gk15_nodes, Cheb, Gk, V3};
 use super::{How, Reference, Settings};
 use crate::sampling::intervals::SMALL_TOLERANCE;
@@ -61,13 +84,20 @@ pub struct Quadrature<'m> {
     /// refinement that rounding noise would never satisfy).
     budget: Cell<u32>,
     /// How fast pattern coordinates grow with distance from the origin:
-    /// Σ|inverse matrix entries|, largest over the densities. A density at
-    /// world point p carries a rounding noise of about ε·(1 + |p|·this).
+    /// Σ|inverse matrix entries| (over the height for an exponential),
+    /// largest over the densities. A density at world point p carries a
+    /// rounding noise of about ε·(1 + |p|·this).
     coord_scale: f64,
 }
 
 /// GK applications allowed for one line integral.
 const LINE_BUDGET: u32 = 4096;
+
+/// Bisections of flat elements (whose error is a rigorous bound, not the
+/// rule's estimate) allowed in one pass. A bound that is loose where the
+/// integrand is truly flat halves with every split without ever falling
+/// below the tolerance; past this budget it stays in the reported error.
+pub(crate) const FLAT_SPLITS: usize = 1024;
 
 /// The optical-depth pass over one range: Chebyshev leaves.
 struct Leaves {
@@ -135,6 +165,9 @@ struct Element {
     /// Shadow-ray error propagated into this element.
     prop: V3,
     priority: f64,
+    /// Its error is the rigorous bound of a flat element
+    /// ([`Quadrature::flat_bound`]).
+    flat: bool,
 }
 
 impl PartialEq for Element {
@@ -180,6 +213,59 @@ pub fn tidy_breaks(mut v: Vec<f64>, lo: f64, hi: f64) -> Vec<f64> {
     out
 }
 
+/// Per-channel smallest and largest of a set of samples.
+pub(crate) fn spread(f: &[V3]) -> (V3, V3) {
+    let mut lo = [f64::INFINITY; 3];
+    let mut hi = [f64::NEG_INFINITY; 3];
+    for v in f {
+        for c in 0..3 {
+            lo[c] = lo[c].min(v[c]);
+            hi[c] = hi[c].max(v[c]);
+        }
+    }
+    (lo, hi)
+}
+
+/// The rigorous error bound of a τ estimate over a stretch of width `w`
+/// whose σ_t samples [fmin, fmax] may have missed part of σ_t (bounds
+/// [sl, sh]), per channel; 0 where nothing was missed or the bound is at
+/// rounding level.
+fn hidden_tau(sl: V3, sh: V3, fmin: V3, fmax: V3, w: f64) -> V3 {
+    std::array::from_fn(|c| {
+        if !unseen(sl[c], sh[c], fmin[c], fmax[c]) {
+            return 0.0;
+        }
+        let bound = (sh[c] - fmin[c]).max(fmax[c] - sl[c]).max(0.0) * w;
+        if bound > 64.0 * EPS * sh[c].abs().max(fmax[c].abs()) * w {
+            bound
+        } else {
+            0.0
+        }
+    })
+}
+
+/// Samples between `lo` and `hi` agree to rounding.
+pub(crate) fn flat(lo: f64, hi: f64) -> bool {
+    hi - lo <= 64.0 * EPS * lo.abs().max(hi.abs())
+}
+
+/// How far above every sample a quantity's bound may reach before the
+/// samples are taken to have missed part of it. Smooth stretches between
+/// breakpoints stay well below (an exponential between its e-fold
+/// breakpoints: about 3).
+const UNSEEN_RATIO: f64 = 16.0;
+
+/// The samples [s_lo, s_hi] of a non-negative quantity whose rigorous
+/// bounds on the stretch are [b_lo, b_hi] may have missed part of it: the
+/// bound reaches more than [`UNSEEN_RATIO`] times above every sample, or
+/// the samples agree to rounding while the bounds differ by more than
+/// 1e-9 relative (bounds are exact on a stretch where the quantity is
+/// constant).
+pub(crate) fn unseen(b_lo: f64, b_hi: f64, s_lo: f64, s_hi: f64) -> bool {
+    b_hi > UNSEEN_RATIO * s_hi.max(0.0) + 1e-300
+        || (flat(s_lo, s_hi) && b_hi - b_lo > 1e-9 * b_hi.abs())
+}
+
 impl<'m> Quadrature<'m> {
     /// A quadrature of `model`.
     pub fn new(model: &'m Model, settings: Settings) -> Self {
@@ -188,7 +274,16 @@ impl<'m> Quadrature<'m> {
             .iter()
             .flat_map(|m| m.densities.iter())
             .filter(|d| !d.is_plain())
-            .map(|d| d.inverse.a.iter().flatten().map(|v| v.abs()).sum::<f64>())
+            .map(|d| {
+                let s = d.inverse.a.iter().flatten().map(|v| v.abs()).sum::<f64>();
+                // An exponential's relative error is its exponent's
+                // absolute error, q·axis/height: the coordinate noise over
+                // the height.
+                match d.pattern {
+                    crate::scene::Pattern::Exponential { height, .. } => s / height.abs(),
+                    _ => s,
+                }
+            })
             .fold(0.0, f64::max);
         Quadrature {
             model,
@@ -506,8 +601,21 @@ impl<'m> Quadrature<'m> {
         let tiny = b - a <= 64.0 * EPS * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
         let left = self.budget.get();
         self.budget.set(left.saturating_sub(1));
-        if max3(g.error) <= tol.max(floor) || depth >= 40 || tiny || left == 0 {
-            let mut e = g.error;
+        // Nodes that may have missed part of σ_t (all 0, say, on a decay
+        // far shorter than [a, b]): their error is bounded by σ_t's bounds
+        // on [a, b] instead. Checked whenever [a, b] would be accepted.
+        let mut err = g.error;
+        let stop = depth >= 40 || tiny || left == 0;
+        if max3(err) <= tol.max(floor) || stop {
+            let (fl, fh) = spread(&f);
+            let (sl, sh) = m.sigma_t_bounds(o, d, a, b);
+            let hidden = hidden_tau(sl, sh, fl, fh, (b - a).abs());
+            for c in 0..3 {
+                err[c] = err[c].max(hidden[c]);
+            }
+        }
+        if max3(err) <= tol.max(floor) || stop {
+            let mut e = err;
             for c in 0..3 {
                 e[c] += 2.0 * EPS * g.abs[c] * noise;
             }
@@ -528,11 +636,18 @@ impl<'m> Quadrature<'m> {
     /// S(x) with every shadow transmittance integrated, and the error
     /// that the shadow integrals' error propagates into S.
     pub fn source(&self, x: f64, lit: bool, scratch: &mut Vec<V3>) -> (V3, V3) {
+        let (s, e, _, _) = self.source_coeffs(x, lit, scratch);
+        (s, e)
+    }
+
+    /// As [`Quadrature::source`], with the coefficients at x and the set
+    /// of lights that reach x as well ([`Model::source_coeffs`]).
+    pub fn source_coeffs(&self, x: f64, lit: bool, scratch: &mut Vec<V3>) -> (V3, V3, Coeffs, u64) {
         let m = self.model;
         self.count(1);
         let tol = (0.01 * self.settings.rel_tol).max(1e-15);
         let mut err = [0.0; 3];
-        let s = m.source(x, lit, scratch, |_, p, lr, len, uns| {
+        let (s, k, reached) = m.source_coeffs(x, lit, scratch, |_, p, lr, len, uns| {
             let (tau, e) = self.optical_depth(p, lr.direction, 0.0, len, tol);
             let t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
             for c in 0..3 {
@@ -540,7 +655,7 @@ impl<'m> Quadrature<'m> {
             }
             t
         });
-        (s, err)
+        (s, err, k, reached)
     }
 
     // ---------------------------------------------------------------
@@ -564,8 +679,9 @@ impl<'m> Quadrature<'m> {
         for w in pts.windows(2).rev() {
             stack.push((w[0], w[1], 0));
         }
+        let mut flat_splits = 0usize;
         while let Some((a, b, depth)) = stack.pop() {
-            let ch = Cheb::fit_noisy(a, b, self.noise(o + d * a, o + d * b), |t| {
+            let mut ch = Cheb::fit_noisy(a, b, self.noise(o + d * a, o + d * b), |t| {
                 m.sigma_t(o + d * t)
             });
             self.count(super::rules::CHEB_N as u64);
@@ -575,10 +691,21 @@ impl<'m> Quadrature<'m> {
             } else {
                 1.0
             };
-            let ok = (0..3)
-                .all(|c| ch.truncation[c] <= (tol * share * cum[c].max(1.0)).max(ch.rounding[c]));
+            let allowed: V3 =
+                std::array::from_fn(|c| (tol * share * cum[c].max(1.0)).max(ch.rounding[c]));
+            // Flat samples (all 0, say) hide whatever lies between the
+            // points: the τ error is then bounded by σ_t's bounds.
+            let hidden = self.flat_tau_bound(o, d, &ch);
+            let ok = (0..3).all(|c| ch.truncation[c].max(hidden[c]) <= allowed[c]);
             let tiny = b - a <= 64.0 * EPS * a.abs().max(b.abs()).max(f64::MIN_POSITIVE);
-            if ok || dark || tiny || depth >= 60 {
+            let may_split = hidden == [0.0; 3] || flat_splits < FLAT_SPLITS;
+            if ok || dark || tiny || depth >= 60 || !may_split {
+                for c in 0..3 {
+                    if hidden[c] > ch.truncation[c] {
+                        ch.error[c] += hidden[c] - ch.truncation[c];
+                        ch.truncation[c] = hidden[c];
+                    }
+                }
                 lv.starts.push(a);
                 lv.cum.push(cum);
                 lv.cum_err.push(cum_err);
@@ -588,12 +715,25 @@ impl<'m> Quadrature<'m> {
                 }
                 lv.cheb.push(ch);
             } else {
+                if hidden != [0.0; 3] {
+                    flat_splits += 1;
+                }
                 let mid = 0.5 * (a + b);
                 stack.push((mid, b, depth + 1));
                 stack.push((a, mid, depth + 1));
             }
         }
         lv
+    }
+
+    /// For each channel whose samples on a Chebyshev element may have
+    /// missed part of σ_t ([`unseen`] against σ_t's bounds on the
+    /// element), the rigorous bound max(σ_hi − f_min, f_max − σ_lo)·(b − a)
+    /// of the τ error; 0 for the other channels and where the bound is at
+    /// rounding level.
+    fn flat_tau_bound(&self, o: Vec3, d: Vec3, ch: &Cheb) -> V3 {
+        let (sl, sh) = self.model.sigma_t_bounds(o, d, ch.a, ch.b);
+        hidden_tau(sl, sh, ch.fmin, ch.fmax, (ch.b - ch.a).abs())
     }
 
     /// The x where channel c's cumulative optical depth reaches `level`,
@@ -627,13 +767,26 @@ impl<'m> Quadrature<'m> {
         let mut f = [[0.0; 3]; 15];
         let mut prop = [0.0; 3];
         let h = 0.5 * (b - a);
+        // The range of activity seen at the nodes where T > 0, and the
+        // lights that reached one of them.
+        let mut seen: Option<(V3, V3)> = None;
+        let mut reached = 0u64;
         for i in 0..15 {
             let (tau, _) = lv.tau(x[i]);
             let t = [(-tau[0]).exp(), (-tau[1]).exp(), (-tau[2]).exp()];
             if t == [0.0; 3] {
                 continue;
             }
-            let (s, e) = self.source(x[i], true, scratch);
+            let (s, e, k, r) = self.source_coeffs(x[i], true, scratch);
+            let act = Model::activity(&k);
+            reached |= r;
+            seen = Some(match seen {
+                None => (act, act),
+                Some((l, u)) => (
+                    std::array::from_fn(|c| l[c].min(act[c])),
+                    std::array::from_fn(|c| u[c].max(act[c])),
+                ),
+            });
             for c in 0..3 {
                 f[i][c] = t[c] * s[c];
                 // The shadow error, weighted as the rule weights the node
@@ -641,13 +794,116 @@ impl<'m> Quadrature<'m> {
                 prop[c] += 0.25 * h.abs() * t[c] * e[c];
             }
         }
+        let mut gk = gk15_combine(a, b, &f);
+        let flat = self.hidden_bound(a, b, lv, &f, seen, reached, &mut gk);
         Element {
             a,
             b,
-            gk: gk15_combine(a, b, &f),
+            gk,
             prop,
             priority: 0.0,
+            flat,
         }
+    }
+
+    /// The guard against features that fall between the nodes. The rule's
+    /// |K15 − G7| only knows what the 15 nodes saw, so it is replaced by a
+    /// rigorous bound in the channels where the nodes may have missed
+    /// something ([`unseen`]):
+    ///
+    /// - the medium's activity (emission + scattering + extinction, whose
+    ///   bounds on the element are tight) was not seen: its bounds reach
+    ///   far above, or vary where, every node's value; or
+    /// - on an element no light reaches, the 15 values of T·S agree to
+    ///   rounding (all 0, say: a decay far shorter than the element)
+    ///   while their bounds allow otherwise.
+    ///
+    /// The bound is max(∫f_hi − f_min·w, f_max·w − ∫f_lo), w = b − a, with
+    /// ∫f in [T(b)·S_lo·w, T(a)·∫S_hi] ([`Model::source_bounds`]), the
+    /// optical depth at the ends taken with its error. A light's part of S
+    /// is bounded below by 0 only, so a lit element is suspect through its
+    /// densities, and through each light that can reach the element
+    /// ([`Model::light_reach`]) but reached none of its nodes (`reached`,
+    /// bit j for light j): a spot cone that the nodes stepped over. Such a
+    /// light adds T(a)·[`Model::light_integral_bound`] to the error. Light
+    /// features are breakpoints too, so neither should happen in a normal
+    /// run. Returns true when some channel holds a bound.
+    #[allow(clippy::too_many_arguments)]
+    fn hidden_bound(
+        &self,
+        a: f64,
+        b: f64,
+        lv: &Leaves,
+        f: &[V3; 15],
+        seen: Option<(V3, V3)>,
+        reached: u64,
+        gk: &mut Gk,
+    ) -> bool {
+        let m = self.model;
+        let (flo, fhi) = spread(f);
+        let (al, ah) = m.activity_bounds(a, b);
+        let (sl_act, sh_act) = seen.unwrap_or(([0.0; 3], [0.0; 3]));
+        let mut suspect = [false; 3];
+        let mut sb = None;
+        for c in 0..3 {
+            suspect[c] = seen.is_some() && unseen(al[c], ah[c], sl_act[c], sh_act[c]);
+        }
+        let flat_f: [bool; 3] = std::array::from_fn(|c| flat(flo[c], fhi[c]));
+        if flat_f.iter().any(|&x| x) {
+            let b_ = m.source_bounds(a, b, true);
+            for c in 0..3 {
+                suspect[c] |= flat_f[c] && !b_.light;
+            }
+            sb = Some(b_);
+        }
+        // Lights that can reach [a, b] but reached no node.
+        let mut unseen_light = [0.0; 3];
+        if m.lit {
+            for j in 0..m.lights.len().min(63) {
+                if reached & (1u64 << j) == 0 {
+                    let lb = m.light_integral_bound(j, a, b);
+                    for c in 0..3 {
+                        unseen_light[c] += lb[c];
+                    }
+                }
+            }
+        }
+        if suspect == [false; 3] && unseen_light == [0.0; 3] {
+            return false;
+        }
+        let (ta, ea) = lv.tau(a);
+        let (tb, eb) = lv.tau(b);
+        let w = (b - a).abs();
+        let mut any = false;
+        for c in 0..3 {
+            let t_hi = (-(ta[c] - ea[c]).max(0.0)).exp();
+            let add = t_hi * unseen_light[c];
+            if add > 64.0 * EPS * (fhi[c].abs() * w).max(gk.abs[c]) {
+                gk.error[c] += add;
+                any = true;
+            }
+        }
+        if suspect == [false; 3] {
+            return any;
+        }
+        let sb = sb.unwrap_or_else(|| m.source_bounds(a, b, true));
+        for c in 0..3 {
+            if !suspect[c] {
+                continue;
+            }
+            let t_hi = (-(ta[c] - ea[c]).max(0.0)).exp();
+            let t_lo = (-(tb[c] + eb[c])).exp();
+            let int_hi = t_hi * sb.hi_integral[c];
+            let int_lo = t_lo * sb.lo[c] * w;
+            let bound = (int_hi - flo[c] * w).max(fhi[c] * w - int_lo).max(0.0);
+            // Rounding of the bounds themselves is not a missed feature.
+            let noise = 64.0 * EPS * (fhi[c].abs() * w).max(int_hi.abs());
+            if bound > gk.error[c] && bound > noise {
+                gk.error[c] = bound;
+                any = true;
+            }
+        }
+        any
     }
 
     /// L over [lo, hi] given the sorted partition `pts` (with lo and hi),
@@ -711,16 +967,25 @@ impl<'m> Quadrature<'m> {
         }
         let mut heap: BinaryHeap<Element> = elems.drain(..).collect();
         let max_elements = self.settings.max_elements;
+        let mut flat_splits = 0usize;
         let mut converged;
         loop {
             converged = (0..3).all(|c| err[c] <= (rel * val[c].abs()).max(abs));
             if converged || heap.len() >= max_elements {
                 break;
             }
-            let Some(worst) = heap.pop() else { break };
+            let Some(mut worst) = heap.pop() else { break };
             if worst.priority < 0.0 {
                 heap.push(worst);
                 break;
+            }
+            if worst.flat {
+                if flat_splits >= FLAT_SPLITS {
+                    worst.priority = -1.0;
+                    heap.push(worst);
+                    continue;
+                }
+                flat_splits += 1;
             }
             let mid = 0.5 * (worst.a + worst.b);
             let mut l = self.element(worst.a, mid, &lv, &mut scratch);

@@ -159,6 +159,10 @@ pub struct Cheb {
     pub truncation: V3,
     /// The rounding floor: below this the truncation estimate is noise.
     pub rounding: V3,
+    /// The smallest and largest sampled value per channel (a flat sample
+    /// set hides whatever lies between the points).
+    pub fmin: V3,
+    pub fmax: V3,
 }
 
 impl Cheb {
@@ -175,10 +179,14 @@ impl Cheb {
         let h = 0.5 * (b - a);
         let mut vals = [[0.0; 3]; CHEB_N];
         let mut fmax = [0.0f64; 3];
+        let mut vmin = [f64::INFINITY; 3];
+        let mut vmax = [f64::NEG_INFINITY; 3];
         for j in 0..CHEB_N {
             vals[j] = f(c + h * p[j]);
             for ch in 0..3 {
                 fmax[ch] = fmax[ch].max(vals[j][ch].abs());
+                vmin[ch] = vmin[ch].min(vals[j][ch]);
+                vmax[ch] = vmax[ch].max(vals[j][ch]);
             }
         }
         let m = dct_matrix();
@@ -232,6 +240,8 @@ impl Cheb {
             error,
             truncation,
             rounding,
+            fmin: vmin,
+            fmax: vmax,
         }
     }
 
