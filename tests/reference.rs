@@ -491,70 +491,179 @@ fn monte_carlo_agrees_with_quadrature_on_stress_scenes() {
     }
 }
 
+/// A per-scene seed: `base` mixed with an FNV-1a hash of the name, so that
+/// scenes of the same structure do not share one random stream (their
+/// z-scores would be correlated, and the family-wise α below assumes
+/// independent tests).
+fn scene_seed(base: u64, name: &str) -> u64 {
+    let mut h = 0xcbf2_9ce4_8422_2325u64;
+    for b in name.bytes() {
+        h = (h ^ b as u64).wrapping_mul(0x0100_0000_01b3);
+    }
+    base ^ h
+}
+
+/// One scene's Monte Carlo check: the estimate, its z-scores for L and
+/// for T(0, D), and the largest relative standard error over channels.
+struct McCheck {
+    name: String,
+    z: [f64; 3],
+    zt: [f64; 3],
+    rel_se: f64,
+    secs: f64,
+}
+
+/// Runs `n` Monte Carlo samples of `s` and compares them with the
+/// reference, which must have converged. |z| ≤ 4 on every channel of L
+/// and of T is asserted by the caller.
+fn mc_check(s: &Scene, n: u64, base: u64) -> McCheck {
+    let physics = Physics::default();
+    let r = truth(s, &physics, &Settings::default()).unwrap();
+    assert!(r.converged, "{}: {r:?}", s.name);
+    let start = std::time::Instant::now();
+    let mc = montecarlo::estimate(s, &physics, n, scene_seed(base, &s.name)).unwrap();
+    let secs = start.elapsed().as_secs_f64();
+    let z = mc.z_scores(&r);
+    let zt: [f64; 3] = std::array::from_fn(|c| {
+        let se = mc.transmittance_se[c];
+        let d = mc.transmittance[c] - r.transmittance[c];
+        if se > 0.0 {
+            d / se
+        } else {
+            // Exact tracking (constant media): the estimate is T itself.
+            assert!(d.abs() <= 1e-12 * r.transmittance[c], "{}: T {c}", s.name);
+            0.0
+        }
+    });
+    let rel_se = (0..3)
+        .map(|c| mc.std_error[c] / r.value[c].abs().max(1e-300))
+        .fold(0.0, f64::max);
+    McCheck {
+        name: s.name.clone(),
+        z,
+        zt,
+        rel_se,
+        secs,
+    }
+}
+
+fn assert_mc(c: &McCheck) {
+    for k in 0..3 {
+        assert!(
+            c.z[k].abs() <= 4.0,
+            "{}: channel {k}: z = {}",
+            c.name,
+            c.z[k]
+        );
+        assert!(
+            c.zt[k].abs() <= 4.0,
+            "{}: transmittance {k}: z = {}",
+            c.name,
+            c.zt[k]
+        );
+    }
+}
+
 #[test]
 fn monte_carlo_agrees_with_quadrature_on_every_catalogue_scene() {
-    // 1e5 samples per scene, seed 2026. Each channel's |z| ≤ 4: per test a
-    // two-sided α of 6.3e-5, family-wise about 1.3e-3 over the 21
-    // channels of 7 scenes. With a relative standard error of 1e-3 to
-    // 3e-3, a bias of about 0.4–1.2 % of the value is detectable.
-    let physics = Physics::default();
-    for s in catalogue::all().unwrap() {
-        let r = truth(&s, &physics, &Settings::default()).unwrap();
-        let mc = montecarlo::estimate(&s, &physics, 100_000, 2026).unwrap();
-        let z = mc.z_scores(&r);
-        let zt: Vec<f64> = (0..3)
-            .map(|c| {
-                let se = mc.transmittance_se[c];
-                if se > 0.0 {
-                    (mc.transmittance[c] - r.transmittance[c]) / se
-                } else {
-                    0.0
-                }
-            })
-            .collect();
+    // Every catalogue scene (33 when written), 1e5 samples each, seed
+    // scene_seed(2026, name). Each channel's |z| ≤ 4 for L and for T(0, D):
+    // a two-sided α of 6.3e-5 per test, family-wise about 1.2e-2 over the
+    // 198 tests (T's z is 0 by construction in constant media, where the
+    // tracking is exact). A relative bias b is detected with probability
+    // ≈ 1/2 when b = 4·rel.SE and ≈ 0.98 when b = 6·rel.SE: the line
+    // printed per scene gives 4·rel.SE. At 1e5 samples rel.SE is below
+    // 5e-3 on every scene (≤ 2 % detectable), and 0 where the estimator is
+    // exact (emit).
+    let scenes = catalogue::all().unwrap();
+    assert!(scenes.len() >= 33, "{} scenes", scenes.len());
+    let start = std::time::Instant::now();
+    for s in &scenes {
+        let c = mc_check(s, 100_000, 2026);
         println!(
-            "MC vs quadrature {:<14} z = ({:+.2}, {:+.2}, {:+.2})  T z = ({:+.2}, {:+.2}, {:+.2})",
-            s.name, z[0], z[1], z[2], zt[0], zt[1], zt[2]
+            "MC 1e5 {:<14} {:>7.1} ms  rel.SE {:.1e} (detectable bias {:.1e})  z = ({:+.2}, {:+.2}, {:+.2})  T z = ({:+.2}, {:+.2}, {:+.2})",
+            c.name,
+            c.secs * 1e3,
+            c.rel_se,
+            4.0 * c.rel_se,
+            c.z[0],
+            c.z[1],
+            c.z[2],
+            c.zt[0],
+            c.zt[1],
+            c.zt[2]
         );
-        for c in 0..3 {
-            assert!(z[c].abs() <= 4.0, "{}: channel {c}: z = {}", s.name, z[c]);
-            assert!(
-                zt[c].abs() <= 4.0,
-                "{}: transmittance {c}: z = {}",
-                s.name,
-                zt[c]
-            );
-            if mc.transmittance_se[c] == 0.0 {
-                assert!(
-                    (mc.transmittance[c] - r.transmittance[c]).abs() <= 1e-12 * r.transmittance[c]
-                );
-            }
-        }
+        assert!(c.rel_se <= 5e-3, "{}: rel.SE {:e}", c.name, c.rel_se);
+        assert_mc(&c);
     }
+    println!(
+        "MC 1e5: {} scenes in {:.2} s",
+        scenes.len(),
+        start.elapsed().as_secs_f64()
+    );
 }
 
 #[test]
 #[ignore = "1e7 Monte Carlo samples per scene: run with --ignored"]
 fn monte_carlo_1e7_every_catalogue_scene() {
-    // 1e7 samples, seed 7; |z| ≤ 4 as above (α 6.3e-5 per channel).
-    let physics = Physics::default();
-    for s in catalogue::all().unwrap() {
-        let r = truth(&s, &physics, &Settings::default()).unwrap();
-        let mc = montecarlo::estimate(&s, &physics, 10_000_000, 7).unwrap();
-        let z = mc.z_scores(&r);
+    // 1e7 samples per catalogue scene, seed scene_seed(7, name); |z| ≤ 4 as
+    // above (α 6.3e-5 per test). Detectable bias: 4·rel.SE, printed (about
+    // 10× smaller than at 1e5). Scenes run on every available core.
+    let scenes = catalogue::all().unwrap();
+    assert!(scenes.len() >= 33, "{} scenes", scenes.len());
+    let threads = std::thread::available_parallelism()
+        .map(|n| n.get())
+        .unwrap_or(1);
+    let next = std::sync::atomic::AtomicUsize::new(0);
+    let start = std::time::Instant::now();
+    let mut checks: Vec<McCheck> = std::thread::scope(|sc| {
+        let handles: Vec<_> = (0..threads)
+            .map(|_| {
+                sc.spawn(|| {
+                    let mut out = Vec::new();
+                    loop {
+                        let i = next.fetch_add(1, std::sync::atomic::Ordering::Relaxed);
+                        let Some(s) = scenes.get(i) else { break };
+                        out.push((i, mc_check(s, 10_000_000, 7)));
+                    }
+                    out
+                })
+            })
+            .collect();
+        let mut all: Vec<(usize, McCheck)> = handles
+            .into_iter()
+            .flat_map(|h| h.join().unwrap())
+            .collect();
+        all.sort_by_key(|x| x.0);
+        all.into_iter().map(|x| x.1).collect()
+    });
+    let mut zmax = 0.0f64;
+    for c in &checks {
         println!(
-            "MC 1e7 {:<14} rel.SE = ({:.1e}, {:.1e}, {:.1e})  z = ({:+.2}, {:+.2}, {:+.2})",
-            s.name,
-            mc.std_error[0] / r.value[0].abs().max(1e-300),
-            mc.std_error[1] / r.value[1].abs().max(1e-300),
-            mc.std_error[2] / r.value[2].abs().max(1e-300),
-            z[0],
-            z[1],
-            z[2]
+            "MC 1e7 {:<14} {:>8.2} s  rel.SE {:.1e} (detectable bias {:.1e})  z = ({:+.2}, {:+.2}, {:+.2})  T z = ({:+.2}, {:+.2}, {:+.2})",
+            c.name,
+            c.secs,
+            c.rel_se,
+            4.0 * c.rel_se,
+            c.z[0],
+            c.z[1],
+            c.z[2],
+            c.zt[0],
+            c.zt[1],
+            c.zt[2]
         );
-        for c in 0..3 {
-            assert!(z[c].abs() <= 4.0, "{}: channel {c}: z = {}", s.name, z[c]);
-        }
+        zmax =
+            c.z.iter()
+                .chain(c.zt.iter())
+                .fold(zmax, |m, z| m.max(z.abs()));
+    }
+    println!(
+        "MC 1e7: {} scenes in {:.1} s on {threads} threads, max |z| = {zmax:.2}",
+        checks.len(),
+        start.elapsed().as_secs_f64()
+    );
+    for c in checks.drain(..) {
+        assert_mc(&c);
     }
 }
 
@@ -1050,4 +1159,332 @@ fn a_lit_gradient_on_a_sky_ray_is_bounded_past_the_break_limit() {
             assert!(r.value[0] < 0.01 / (0.01 + sa));
         }
     }
+}
+
+#[test]
+fn sky_matches_its_closed_form_under_both_sky_depths() {
+    // The catalogue's sky: a height fog ρ = e^{−y/50} on the ray
+    // y = 0.5·t (so ρ = e^{−t/100}), absorption σ and emission ε per
+    // channel, no lights, depth 2e10 (3.7+) or 1e7 (3.6). With
+    // τ(D) = σ·100·(1 − e^{−D/100}), L = (ε/σ)(1 − e^{−τ(D)}):
+    // (0.0906346, 0.1036727, 0.1236300). The reference was once 0 ± 0
+    // here: every node of [0, 2e10] fell where the fog had underflowed.
+    let s = catalogue::get("sky").unwrap().unwrap();
+    let (sig, eps) = ([0.002, 0.003, 0.004], [0.001, 0.0012, 0.0015]);
+    let mut rels = vec![];
+    for profile in [ProfileId::Pov38, ProfileId::Pov361] {
+        let physics = Physics::of(profile);
+        let m = Model::new(&s, &physics).unwrap();
+        assert_eq!(m.depth, physics.sky_depth);
+        for settings in [Settings::default(), Settings::tight()] {
+            let r = Quadrature::new(&m, settings).run();
+            assert!(r.converged, "{profile:?}: {r:?}");
+            for c in 0..3 {
+                let tau = analytic::optical_depth_height_fog(sig[c], 0.0, 50.0, 0.0, 0.5, m.depth);
+                let t = (-tau).exp();
+                let l = eps[c] / sig[c] * -(-tau).exp_m1();
+                assert!(r.error[c] > 0.0, "{profile:?} {c}: {r:?}");
+                let tol = 2.0 * settings.rel_tol * l;
+                assert!(
+                    (r.value[c] - l).abs() <= tol,
+                    "{profile:?} {c}: {r:?} vs {l}"
+                );
+                assert!(
+                    (r.value[c] - l).abs() <= r.error[c] + 8.0 * EPS * l * (1.0 + tau),
+                    "{profile:?} {c}: error {:e} does not bound {:e}",
+                    r.error[c],
+                    (r.value[c] - l).abs()
+                );
+                assert!((r.transmittance[c] - t).abs() <= r.transmittance_error[c] + 8.0 * EPS);
+                if settings == Settings::tight() {
+                    rels.push(check(
+                        "sky",
+                        r.value[c],
+                        r.error[c],
+                        l,
+                        8.0 * EPS * l * (1.0 + tau),
+                    ));
+                }
+            }
+        }
+    }
+    report("sky (height fog on 2e10/1e7)", &rels);
+}
+
+/// Unlit and lit rays whose features are easy to step over: a fog layer
+/// 100 units thick on a 2e10 sky ray without absorption (so the optical
+/// depth pass sees nothing), a Gaussian of width 0.01 at 300 along a sky
+/// ray, a 0.01° spot on an otherwise dark box, and a thin exponential
+/// layer lit by a point light. Each has a closed form or a converged
+/// reference with every breakpoint.
+fn hidden_feature_scenes() -> Vec<(&'static str, Scene)> {
+    let sky = Container::Atmosphere { depth: None };
+    let mut v = vec![];
+    let mut fog = Medium::empty();
+    fog.emission = Rgb::new(0.001, 0.002, 0.003);
+    fog.densities.push(Density::new(Pattern::Exponential {
+        axis: Vec3::new(0.0, 0.0, 1.0),
+        height: 100.0,
+    }));
+    v.push((
+        "emitting fog, no absorption",
+        scene(z_ray(), sky.clone(), vec![fog], vec![]),
+    ));
+    let mut spike = Medium::empty();
+    spike.emission = grey(2.0);
+    spike.absorption = grey(0.5);
+    let mut d = Density::new(Pattern::Gaussian { width: 0.01 });
+    d.inverse = d.inverse.then_translate(Vec3::new(0.0, 0.0, 300.0));
+    spike.densities.push(d);
+    v.push((
+        "gaussian 0.01 at 300",
+        scene(z_ray(), sky.clone(), vec![spike], vec![]),
+    ));
+    let mut lit = Medium::empty();
+    lit.scattering = Rgb::new(0.5, 1.0, 2.0);
+    v.push((
+        "0.01 deg spot",
+        scene(
+            z_ray(),
+            slab(1.0),
+            vec![lit.clone()],
+            vec![spot_at(0.5, 0.005, 0.01)],
+        ),
+    ));
+    let mut layer = Medium::empty();
+    layer.scattering = Rgb::new(0.3, 0.2, 0.1);
+    layer.absorption = grey(0.05);
+    layer.densities.push(Density::new(Pattern::Exponential {
+        axis: Vec3::new(0.0, 0.0, 1.0),
+        height: 0.01,
+    }));
+    v.push((
+        "lit exponential layer",
+        scene(
+            z_ray(),
+            sky,
+            vec![layer],
+            vec![Light::point(Vec3::new(1.0, 0.0, 0.5))],
+        ),
+    ));
+    v
+}
+
+#[test]
+fn an_error_bound_stays_honest_when_the_nodes_miss_a_feature() {
+    // The guard against features between the nodes, on its own: every
+    // catalogue scene and every hidden-feature scene integrated over
+    // [0, D] with no breakpoint at all (no density features, no light
+    // windows, cones or decay scales). The result must still be bounded
+    // by its error estimate, |Q − L| ≤ error + error(L) + 8 ulp, against
+    // the reference computed with every breakpoint (and, for the emitting
+    // fog, its closed form (ε·100)(1 − e^{−D/100})). Without the guard the
+    // sky and the 0.01° spot came out 0 ± 0.
+    let physics = Physics::default();
+    let mut cases: Vec<(String, Scene)> = catalogue::all()
+        .unwrap()
+        .into_iter()
+        .map(|s| (s.name.clone(), s))
+        .collect();
+    cases.extend(
+        hidden_feature_scenes()
+            .into_iter()
+            .map(|(n, s)| (n.to_string(), s)),
+    );
+    for (name, s) in &cases {
+        let m = Model::new(s, &physics).unwrap();
+        // The reference with every breakpoint (a closed form where there
+        // is one).
+        let full = truth(s, &physics, &Settings::default()).unwrap();
+        assert!(full.converged, "{name}: {full:?}");
+        let q = Quadrature::new(&m, Settings::default());
+        let bare = q.integrate_range(&[0.0, m.depth], [0.0; 3], 1e-10, 1e-14);
+        for c in 0..3 {
+            let diff = (bare.value[c] - full.value[c]).abs();
+            assert!(
+                diff <= bare.error[c] + full.error[c] + 8.0 * EPS * full.value[c].abs(),
+                "{name} channel {c}: no-breakpoint value {:e} ± {:e} vs {:e} ± {:e}",
+                bare.value[c],
+                bare.error[c],
+                full.value[c],
+                full.error[c]
+            );
+            if full.value[c] != 0.0 {
+                assert!(bare.error[c] > 0.0, "{name} {c}: a zero error bound");
+            }
+        }
+        println!(
+            "no breakpoints {name:<28} rel.err {:.1e} (bound {:.1e}) converged={} elements={}",
+            (0..3)
+                .map(|c| (bare.value[c] - full.value[c]).abs() / full.value[c].abs().max(1e-300))
+                .fold(0.0, f64::max),
+            (0..3)
+                .map(|c| bare.error[c] / full.value[c].abs().max(1e-300))
+                .fold(0.0, f64::max),
+            bare.converged,
+            bare.elements
+        );
+    }
+    // The emitting fog against its closed form, with its breakpoints.
+    let (_, fog) = &hidden_feature_scenes()[0];
+    let r = truth(fog, &physics, &Settings::tight()).unwrap();
+    for (c, e) in [0.001, 0.002, 0.003].into_iter().enumerate() {
+        let exact = e * 100.0 * -(-2e10f64 / 100.0).exp_m1();
+        check(
+            "emitting fog",
+            r.value[c],
+            r.error[c],
+            exact,
+            4.0 * EPS * exact,
+        );
+    }
+}
+
+#[test]
+fn every_catalogue_scene_converges_at_the_default_settings() {
+    // Under the physics of pov-3.8 (sky depth 2e10) and pov-3.6.1 (1e7,
+    // the 3.6 division by media lists). Times are printed; the goal
+    // is a median of 10 ms or less (the bench measures it properly; this
+    // only guards against a gross regression, 10× looser in a debug build).
+    for profile in [ProfileId::Pov38, ProfileId::Pov361] {
+        let physics = Physics::of(profile);
+        let mut times = vec![];
+        for s in catalogue::all().unwrap() {
+            let start = std::time::Instant::now();
+            let r = truth(&s, &physics, &Settings::default()).unwrap();
+            let t = start.elapsed().as_secs_f64() * 1e3;
+            times.push(t);
+            assert!(r.converged, "{profile:?} {}: {r:?}", s.name);
+            assert!(r.value.iter().chain(r.error.iter()).all(|v| v.is_finite()));
+            println!(
+                "reference {profile:?} {:<14} {:>8.3} ms  {}  rel.err {:.1e}",
+                s.name,
+                t,
+                r.how,
+                (0..3)
+                    .map(|c| r.error[c] / r.value[c].abs().max(1e-300))
+                    .fold(0.0, f64::max)
+            );
+        }
+        times.sort_by(f64::total_cmp);
+        let median = times[times.len() / 2];
+        println!(
+            "reference {profile:?}: median {median:.3} ms, max {:.3} ms",
+            times[times.len() - 1]
+        );
+        let limit = if cfg!(debug_assertions) { 100.0 } else { 10.0 };
+        assert!(median <= limit, "median {median} ms");
+    }
+}
+
+#[test]
+fn per_interval_moments_work_for_every_catalogue_scene() {
+    // The coverage study asks for the moments of every stop event's
+    // interval: every catalogue scene × pov-3.8 and corrected × methods 1
+    // and 2, at POV-Ray's defaults, at the 3.6 documentation's (intervals
+    // 10, samples 1) and at samples 2,16. Each must be finite, within its
+    // tolerance (mean: 2·max(rel·|E|, abs); variance: 2·max(rel·Var, abs²)
+    // plus the mean's error squared), and the variance non-negative. For
+    // method 2 the strata of its minimum samples are checked too, and they
+    // must recombine into the whole interval's moments.
+    let settings = Settings::default();
+    let (rel, abs) = (settings.rel_tol, settings.abs_tol);
+    let start = std::time::Instant::now();
+    let mut plans = 0;
+    let mut intervals = 0;
+    let mut slowest = (0.0f64, String::new());
+    for s in catalogue::all().unwrap() {
+        for profile in [ProfileId::Pov38, ProfileId::Corrected] {
+            for method in ["1", "2"] {
+                let base = MethodConfig::new(profile).with("method", method);
+                let cfgs = [
+                    base.clone(),
+                    base.clone().with("intervals", "10").with("samples", "1"),
+                    base.clone().with("samples", "2,16"),
+                ];
+                for cfg in cfgs {
+                    let plan = Plan::new(&s, &cfg).unwrap();
+                    let t0 = std::time::Instant::now();
+                    let mom = moments::interval_moments(&s, &plan, &settings).unwrap();
+                    let dt = t0.elapsed().as_secs_f64();
+                    if dt > slowest.0 {
+                        slowest = (dt, format!("{} {profile:?} m{method}", s.name));
+                    }
+                    assert_eq!(mom.len(), plan.intervals().len());
+                    plans += 1;
+                    intervals += mom.len();
+                    for m in &mom {
+                        let label =
+                            format!("{} {profile:?} m{method} interval {}", s.name, m.interval);
+                        for c in 0..3 {
+                            let all = [
+                                m.mean[c],
+                                m.variance[c],
+                                m.mean_error[c],
+                                m.variance_error[c],
+                            ];
+                            assert!(all.iter().all(|v| v.is_finite()), "{label}: {m:?}");
+                            assert!(m.variance[c] >= -m.variance_error[c], "{label}: {m:?}");
+                            assert!(
+                                m.mean_error[c] <= 2.0 * (rel * m.mean[c].abs()).max(abs),
+                                "{label} {c}: mean error {:e} of {:e}",
+                                m.mean_error[c],
+                                m.mean[c]
+                            );
+                            assert!(
+                                m.variance_error[c]
+                                    <= 2.0 * (rel * m.variance[c].abs()).max(abs * abs)
+                                        + m.mean_error[c].powi(2) * 1.0001,
+                                "{label} {c}: variance error {:e} of {:e}",
+                                m.variance_error[c],
+                                m.variance[c]
+                            );
+                        }
+                    }
+                    // Method 2's strata of its minimum samples.
+                    let nmin = plan.control().samples_min as usize;
+                    if method == "2" && nmin > 1 {
+                        let physics = Physics::from_switches(plan.switches());
+                        let model = Model::new(&s, &physics).unwrap();
+                        let q = Quadrature::new(&model, settings);
+                        for (i, spec) in plan.intervals().iter().enumerate().take(3) {
+                            let parts: Vec<_> = (0..nmin)
+                                .map(|j| {
+                                    moments::moments_on(
+                                        &q,
+                                        i,
+                                        spec,
+                                        j as f64 / nmin as f64,
+                                        (j + 1) as f64 / nmin as f64,
+                                    )
+                                })
+                                .collect();
+                            for c in 0..3 {
+                                let mean =
+                                    parts.iter().map(|p| p.mean[c]).sum::<f64>() / nmin as f64;
+                                let err = parts.iter().map(|p| p.mean_error[c]).sum::<f64>()
+                                    / nmin as f64;
+                                assert!(parts.iter().all(|p| p.variance[c].is_finite()));
+                                assert!(
+                                    (mean - mom[i].mean[c]).abs()
+                                        <= err + mom[i].mean_error[c] + 8.0 * EPS * mean.abs(),
+                                    "{} strata {c}: {mean:e} vs {:e}",
+                                    s.name,
+                                    mom[i].mean[c]
+                                );
+                            }
+                        }
+                    }
+                }
+            }
+        }
+    }
+    println!(
+        "moments: {plans} plans, {intervals} intervals in {:.2} s; slowest plan {:.1} ms ({})",
+        start.elapsed().as_secs_f64(),
+        slowest.0 * 1e3,
+        slowest.1
+    );
+    let limit = if cfg!(debug_assertions) { 10.0 } else { 1.0 };
+    assert!(slowest.0 <= limit, "{}: {} s", slowest.1, slowest.0);
 }
