@@ -30,7 +30,9 @@ pub fn emit_absorb(e: f64, sigma: f64, len: f64) -> f64 {
     if sigma == 0.0 {
         e * len
     } else {
-        e * (-(-sigma * len).exp_m1()) / sigma
+        // (1 − e^{−σL})/σ first: e·(1 − e^{−σL}) underflows for tiny
+        // densities (1e-300 × 1e-300) before the division restores it.
+        e * (-(-sigma * len).exp_m1() / sigma)
     }
 }
 

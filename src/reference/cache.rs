@@ -36,11 +36,14 @@ pub struct Key {
 }
 
 impl Key {
-    /// The key of (scene, physics, settings) for this build's version.
+    /// The key of (scene, physics, settings) for this build: the version
+    /// and a hash of the executable, so that a rebuilt reference code can
+    /// never read a value an older build cached.
     pub fn new(scene: &Scene, physics: &Physics, settings: &Settings) -> Key {
         let text = format!(
-            "mediabench {}\nscene {:?}\nphysics {:?}\nsettings {:?}\n",
+            "mediabench {} build {}\nscene {:?}\nphysics {:?}\nsettings {:?}\n",
             env!("CARGO_PKG_VERSION"),
+            crate::fsutil::build_id().unwrap_or_default(),
             scene,
             physics,
             settings
