@@ -151,7 +151,7 @@ pub fn run(
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let chunk = (16 * opts.threads.max(1)).max(64);
+    let chunk = (32 * opts.threads.max(1)).max(256);
     let mut results = Vec::with_capacity(plan.cells.len());
     for cells in plan.cells.chunks(chunk) {
         let done: Vec<(CellResult, Vec<TrialRow>)> = pool.install(|| {

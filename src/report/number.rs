@@ -2,6 +2,26 @@
 //! reads back to the same double, in plain notation for ordinary
 //! magnitudes and exponent notation otherwise. Empty for "does not apply".
 
+/// Appends [`num`]'s text for `x` to `out`, without allocating.
+pub fn push_num(out: &mut String, x: f64) {
+    use std::fmt::Write;
+    if x == 0.0 {
+        out.push('0');
+    } else if !x.is_finite() {
+        out.push_str(if x.is_nan() {
+            "nan"
+        } else if x > 0.0 {
+            "inf"
+        } else {
+            "-inf"
+        });
+    } else if (1e-4..1e15).contains(&x.abs()) {
+        let _ = write!(out, "{x}");
+    } else {
+        let _ = write!(out, "{x:e}");
+    }
+}
+
 /// Formats a double for a data file.
 pub fn num(x: f64) -> String {
     if x == 0.0 {

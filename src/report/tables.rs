@@ -2,7 +2,7 @@
 //! per-trial files. Column sets come from the plan ([`super::columns`]).
 
 use super::columns::{self, header, Column};
-use super::number::{num, opt};
+use super::number::{num, opt, push_num};
 use crate::experiment::runner::{CellResult, TrialRow, TrialSink};
 use crate::experiment::truth::Truth;
 use crate::experiment::{CellPlan, CellStatus, RunPlan};
@@ -408,8 +408,8 @@ pub fn write_references(
 
 /// Streams trial-errors.csv (always) and trials.csv (with `--raw`).
 pub struct TrialFiles {
-    errors: CsvFile,
-    raw: Option<CsvFile>,
+    errors: LineFile,
+    raw: Option<LineFile>,
 }
 
 impl TrialFiles {
@@ -420,13 +420,13 @@ impl TrialFiles {
         raw: bool,
     ) -> std::io::Result<TrialFiles> {
         Ok(TrialFiles {
-            errors: CsvFile::create(
+            errors: LineFile::create(
                 &dir.join(super::layout::TRIAL_ERRORS),
                 columns::TRIAL_ERRORS,
                 cols,
             )?,
             raw: if raw {
-                Some(CsvFile::create(
+                Some(LineFile::create(
                     &dir.join(super::layout::TRIALS),
                     columns::TRIALS,
                     cols,
@@ -447,35 +447,98 @@ impl TrialFiles {
     }
 }
 
+/// A CSV file written line by line from pre-formatted text, to a
+/// temporary name renamed into place when finished (the per-trial files).
+pub struct LineFile {
+    path: PathBuf,
+    tmp: PathBuf,
+    w: BufWriter<File>,
+}
+
+impl LineFile {
+    /// Creates `path` (via its temporary) and writes the header.
+    pub fn create(
+        path: &Path,
+        list: &[Column],
+        cols: &crate::experiment::Columns,
+    ) -> std::io::Result<LineFile> {
+        use std::io::Write;
+        let tmp = temp_path(path);
+        let mut w = BufWriter::new(File::create(&tmp)?);
+        writeln!(w, "{}", header(list, cols).join(","))?;
+        Ok(LineFile {
+            path: path.to_path_buf(),
+            tmp,
+            w,
+        })
+    }
+
+    /// Writes one line (without its newline).
+    pub fn line(&mut self, line: &str) -> std::io::Result<()> {
+        use std::io::Write;
+        self.w.write_all(line.as_bytes())?;
+        self.w.write_all(b"\n")
+    }
+
+    /// Flushes, syncs and renames into place.
+    pub fn finish(self) -> std::io::Result<()> {
+        let file = self.w.into_inner().map_err(|e| e.into_error())?;
+        file.sync_all()?;
+        std::fs::rename(&self.tmp, &self.path)
+    }
+}
+
 impl TrialSink for TrialFiles {
     fn cell(&mut self, cell: &CellPlan, rows: &[TrialRow]) -> std::io::Result<()> {
+        use std::fmt::Write;
+        // The per-trial files are the large ones: lines are formatted into
+        // one reused buffer, in the fixed column order of TRIAL_ERRORS and
+        // TRIALS, instead of through per-row maps.
+        let id = csv_field(&cell.id);
+        let mut line = String::with_capacity(160);
         for r in rows {
-            let mut row = BTreeMap::new();
-            row.insert("cell", cell.id.clone());
-            row.insert("trial", r.trial.to_string());
-            if r.estimate.is_finite() {
-                put3(&mut row, ["sq_err_r", "sq_err_g", "sq_err_b"], r.sq_err);
+            line.clear();
+            let e = &r.estimate;
+            let _ = write!(line, "{id},{}", r.trial);
+            for c in 0..3 {
+                line.push(',');
+                if e.is_finite() {
+                    push_num(&mut line, r.sq_err[c]);
+                }
             }
-            row.insert("samples", r.estimate.counters.samples.to_string());
-            self.errors.row(&row)?;
+            let _ = write!(line, ",{}", e.counters.samples);
+            self.errors.line(&line)?;
             if let Some(raw) = self.raw.as_mut() {
-                let e = &r.estimate;
-                let mut row = BTreeMap::new();
-                row.insert("cell", cell.id.clone());
-                row.insert("trial", r.trial.to_string());
-                row.insert("seed", r.seed.to_string());
-                put3(&mut row, ["r", "g", "b"], e.radiance);
-                put3(&mut row, ["t_r", "t_g", "t_b"], e.transmittance);
+                line.clear();
+                let _ = write!(line, "{id},{},{}", r.trial, r.seed);
+                for v in e.radiance.iter().chain(&e.transmittance) {
+                    line.push(',');
+                    push_num(&mut line, *v);
+                }
                 let c = &e.counters;
-                row.insert("samples", c.samples.to_string());
-                row.insert("shadow_samples", c.shadow_samples.to_string());
-                row.insert("density_evals", c.density_evals.to_string());
-                row.insert("light_evals", c.light_evals.to_string());
-                row.insert("shadow_evals", c.shadow_evals.to_string());
-                row.insert("draws", c.draws.to_string());
-                raw.row(&row)?;
+                let _ = write!(
+                    line,
+                    ",{},{},{},{},{},{}",
+                    c.samples,
+                    c.shadow_samples,
+                    c.density_evals,
+                    c.light_evals,
+                    c.shadow_evals,
+                    c.draws
+                );
+                raw.line(&line)?;
             }
         }
         Ok(())
+    }
+}
+
+/// A value as one CSV field: quoted when it holds a comma, quote or line
+/// break (as the csv crate writes it).
+fn csv_field(v: &str) -> String {
+    if v.contains([',', '"', '\n', '\r']) {
+        format!("\"{}\"", v.replace('"', "\"\""))
+    } else {
+        v.to_string()
     }
 }
