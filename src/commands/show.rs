@@ -15,6 +15,16 @@ pub fn run(a: ShowArgs) -> Result<u8> {
     println!("scene        {}", scene.name);
     println!("description  {}", scene.description);
     println!("tags         {}", scene.tags.join(", "));
+    if let Some(text) = catalogue::source_text(&a.scene) {
+        println!("definition   ({})", text.0);
+        for line in text
+            .1
+            .lines()
+            .filter(|l| !l.trim().is_empty() && !l.trim_start().starts_with('#'))
+        {
+            println!("    {line}");
+        }
+    }
     println!("container    {:?}", scene.container);
     println!("media        {}", scene.media.len());
     println!("lights       {}", scene.lights.len());
@@ -44,6 +54,17 @@ pub fn run(a: ShowArgs) -> Result<u8> {
         );
     }
     println!("intervals    {}", plan.intervals().len());
+    let sw = plan.switches();
+    let physics = mediabench::reference::Physics::from_switches(sw);
+    match mediabench::reference::describe(
+        &scene,
+        &physics,
+        &mediabench::reference::Settings::default(),
+        None,
+    ) {
+        Ok(r) => println!("reference    {r}"),
+        Err(e) => println!("reference    unavailable: {e}"),
+    }
     if a.trace {
         let mut ws = Workspace::new();
         ws.record_positions(true);

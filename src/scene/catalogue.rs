@@ -102,6 +102,17 @@ pub fn load_file(path: &Path) -> Result<Scene, InputError> {
     parse_scene(&shown, &text, &stem)
 }
 
+/// The file name and TOML text of a scene argument (catalogue name or
+/// file), when it can be read.
+pub fn source_text(arg: &str) -> Option<(String, String)> {
+    if let Some(e) = ENTRIES.iter().find(|e| e.name == arg) {
+        return Some((e.path.to_string(), e.text.to_string()));
+    }
+    std::fs::read_to_string(arg)
+        .ok()
+        .map(|t| (arg.to_string(), t))
+}
+
 /// A catalogue name or a path to a scene file.
 pub fn resolve(arg: &str) -> Result<Scene, InputError> {
     let path = Path::new(arg);
