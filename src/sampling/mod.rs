@@ -517,9 +517,13 @@ fn bare<T: Channel, U: Uniform>(
         let mut iv = IvState::new(spec.lit, spec.s0, spec.ds);
         for _ in 0..n {
             let u = t.draw();
-            let (c, od) = t.sample(Along::View, &mut iv, u, method3);
+            // black_box keeps every channel's work: summing one channel
+            // would let the compiler drop the other two once `sample` is
+            // inlined here.
+            let (c, od) = std::hint::black_box(t.sample(Along::View, &mut iv, u, method3));
             acc += c.0[0].to_f64() + od.0[0].to_f64();
         }
+        std::hint::black_box(&iv);
     }
     // The exp calls of the combination: method 3's per-sub-interval
     // attenuation (and self-attenuation after 3.7.0), and exp(−Od) per

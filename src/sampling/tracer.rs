@@ -128,6 +128,7 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
     /// One media sample at fraction `u` of `iv` (§3.1). Returns the source
     /// term C and the sample's optical depth σ_t·ds. Method-3 samples are
     /// not accumulated into the interval's sums.
+    #[inline(always)]
     pub fn sample(
         &mut self,
         along: Along,
