@@ -106,19 +106,24 @@ fn bare(c: &mut Criterion) {
 struct Discard;
 
 impl TrialSink for Discard {
-    fn cell(&mut self, _cell: &CellPlan, rows: &[TrialRow]) -> std::io::Result<()> {
+    fn format(&self, _cell: &CellPlan, rows: &[TrialRow]) -> Vec<Vec<u8>> {
         black_box(rows.len());
+        Vec::new()
+    }
+
+    fn write(&mut self, _formatted: Vec<Vec<u8>>) -> std::io::Result<()> {
         Ok(())
     }
 }
 
 fn runner_overhead(c: &mut Criterion) {
-    // One cell of 256 trials through the runner, against the same 256
-    // estimates in a bare loop: the difference / 256 is the runner's
-    // overhead per trial (seeding, accumulators, rows, timing batches).
+    // One cell of 4096 trials through the runner, against the same 4096
+    // estimates in a bare loop: the difference / 4096 is the runner's
+    // overhead per trial (seeding, accumulators, rows, timing batches, the
+    // four untimed warm-up estimates).
     let text = r#"
         name = "bench"
-        trials = 256
+        trials = 4096
         [scenes]
         names = ["absemit"]
         [[configs]]
@@ -136,9 +141,12 @@ fn runner_overhead(c: &mut Criterion) {
     };
     let mut g = c.benchmark_group("runner");
     g.measurement_time(Duration::from_secs(2)).sample_size(20);
-    g.bench_function("one-cell-256-trials", |b| {
+    // The pool is built once, as a run builds it once.
+    let pool = runner::pool(1).unwrap();
+    g.bench_function("one-cell-4096-trials", |b| {
         b.iter(|| {
-            runner::run(
+            runner::run_in(
+                &pool,
                 &plan,
                 &inputs,
                 RunOptions {
@@ -151,10 +159,10 @@ fn runner_overhead(c: &mut Criterion) {
         })
     });
     let p = plan.cells[0].plan().unwrap().clone();
-    g.bench_function("256-estimates", |b| {
+    g.bench_function("4096-estimates", |b| {
         let mut ws = Workspace::new();
         b.iter(|| {
-            for s in 0..256u64 {
+            for s in 0..4096u64 {
                 black_box(p.estimate(Seeded::new(s), &mut ws));
             }
         })

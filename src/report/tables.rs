@@ -473,11 +473,10 @@ impl LineFile {
         })
     }
 
-    /// Writes one line (without its newline).
-    pub fn line(&mut self, line: &str) -> std::io::Result<()> {
+    /// Appends whole lines (each ending in its newline).
+    pub fn append(&mut self, lines: &[u8]) -> std::io::Result<()> {
         use std::io::Write;
-        self.w.write_all(line.as_bytes())?;
-        self.w.write_all(b"\n")
+        self.w.write_all(lines)
     }
 
     /// Flushes, syncs and renames into place.
@@ -489,35 +488,37 @@ impl LineFile {
 }
 
 impl TrialSink for TrialFiles {
-    fn cell(&mut self, cell: &CellPlan, rows: &[TrialRow]) -> std::io::Result<()> {
+    fn format(&self, cell: &CellPlan, rows: &[TrialRow]) -> Vec<Vec<u8>> {
         use std::fmt::Write;
-        // The per-trial files are the large ones: lines are formatted into
-        // one reused buffer, in the fixed column order of TRIAL_ERRORS and
-        // TRIALS, instead of through per-row maps.
+        // The per-trial files are the large ones: lines are formatted
+        // straight into the cell's buffers, in the fixed column order of
+        // TRIAL_ERRORS and TRIALS, instead of through per-row maps.
         let id = csv_field(&cell.id);
-        let mut line = String::with_capacity(160);
+        let mut errors = String::with_capacity(64 * rows.len());
+        let mut raw = String::with_capacity(if self.raw.is_some() {
+            160 * rows.len()
+        } else {
+            0
+        });
         for r in rows {
-            line.clear();
             let e = &r.estimate;
-            let _ = write!(line, "{id},{}", r.trial);
+            let _ = write!(errors, "{id},{}", r.trial);
             for c in 0..3 {
-                line.push(',');
+                errors.push(',');
                 if e.is_finite() {
-                    push_num(&mut line, r.sq_err[c]);
+                    push_num(&mut errors, r.sq_err[c]);
                 }
             }
-            let _ = write!(line, ",{}", e.counters.samples);
-            self.errors.line(&line)?;
-            if let Some(raw) = self.raw.as_mut() {
-                line.clear();
-                let _ = write!(line, "{id},{},{}", r.trial, r.seed);
+            let _ = writeln!(errors, ",{}", e.counters.samples);
+            if self.raw.is_some() {
+                let _ = write!(raw, "{id},{},{}", r.trial, r.seed);
                 for v in e.radiance.iter().chain(&e.transmittance) {
-                    line.push(',');
-                    push_num(&mut line, *v);
+                    raw.push(',');
+                    push_num(&mut raw, *v);
                 }
                 let c = &e.counters;
-                let _ = write!(
-                    line,
+                let _ = writeln!(
+                    raw,
                     ",{},{},{},{},{},{}",
                     c.samples,
                     c.shadow_samples,
@@ -526,8 +527,16 @@ impl TrialSink for TrialFiles {
                     c.shadow_evals,
                     c.draws
                 );
-                raw.line(&line)?;
             }
+        }
+        vec![errors.into_bytes(), raw.into_bytes()]
+    }
+
+    fn write(&mut self, formatted: Vec<Vec<u8>>) -> std::io::Result<()> {
+        let mut parts = formatted.into_iter();
+        self.errors.append(&parts.next().unwrap_or_default())?;
+        if let Some(raw) = self.raw.as_mut() {
+            raw.append(&parts.next().unwrap_or_default())?;
         }
         Ok(())
     }
