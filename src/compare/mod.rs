@@ -281,6 +281,8 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
         }
     }
     let family = verdict::decide(&mut rows, opts);
+    let mut warnings = warnings;
+    warnings.extend(time_drift(&rows, opts));
     Ok(Comparison {
         base_dir: base.to_path_buf(),
         cand_dir: cand.to_path_buf(),
@@ -288,6 +290,37 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
         rows,
         family,
         warnings,
+    })
+}
+
+/// A warning when the median cell's time ratio (cand/base) is beyond the
+/// time noise threshold: the whole candidate run was faster or slower.
+/// That is either a change to code every cell runs or a change in the
+/// machine's speed between the runs, and one comparison cannot tell them
+/// apart (docs/compare.md, "Timing A/A").
+fn time_drift(rows: &[Row], opts: &Options) -> Option<String> {
+    let mut ratios: Vec<f64> = rows
+        .iter()
+        .filter(|r| r.metric == "time")
+        .filter_map(|r| match (r.base, r.cand) {
+            (Some(b), Some(c)) if b > 0.0 && c.is_finite() => Some(c / b),
+            _ => None,
+        })
+        .collect();
+    if ratios.len() < 3 {
+        return None;
+    }
+    ratios.sort_by(f64::total_cmp);
+    let median = ratios[ratios.len() / 2];
+    ((median - 1.0).abs() > opts.time_noise).then(|| {
+        format!(
+            "time per ray: the median cell's candidate/base ratio is {median:.3}, beyond the \
+             {}% time noise threshold: the whole candidate run was {}. That is a change to code \
+             every cell runs or a change in the machine's speed between the runs; rerun both \
+             on the same quiet machine before trusting the time rows",
+            100.0 * opts.time_noise,
+            if median > 1.0 { "slower" } else { "faster" }
+        )
     })
 }
 
