@@ -116,27 +116,37 @@ pub fn marker<DB: DrawingBackend>(
     match shape {
         Shape::Circle => area.draw(&Circle::new(c, r, style))?,
         Shape::Square => area.draw(&Rectangle::new([(x - r, y - r), (x + r, y + r)], style))?,
-        Shape::Triangle => {
-            let pts = vec![(x, y - r - 1), (x + r + 1, y + r), (x - r - 1, y + r)];
-            if filled {
-                area.draw(&Polygon::new(pts, style))?
-            } else {
-                let mut closed = pts.clone();
-                closed.push(pts[0]);
-                area.draw(&PathElement::new(closed, style))?
-            }
-        }
+        Shape::Triangle => polygon(
+            area,
+            vec![(x, y - r - 1), (x + r + 1, y + r), (x - r - 1, y + r)],
+            style,
+            filled,
+        )?,
         Shape::Diamond => {
             let r = r + 1;
-            let pts = vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)];
-            if filled {
-                area.draw(&Polygon::new(pts, style))?
-            } else {
-                let mut closed = pts.clone();
-                closed.push(pts[0]);
-                area.draw(&PathElement::new(closed, style))?
-            }
+            polygon(
+                area,
+                vec![(x, y - r), (x + r, y), (x, y + r), (x - r, y)],
+                style,
+                filled,
+            )?
         }
+    }
+    Ok(())
+}
+
+/// A polygon through `pts`: filled, or its closed outline.
+fn polygon<DB: DrawingBackend>(
+    area: &DrawingArea<DB, Shift>,
+    mut pts: Vec<(i32, i32)>,
+    style: ShapeStyle,
+    filled: bool,
+) -> Result<(), DrawError> {
+    if filled {
+        area.draw(&Polygon::new(pts, style))?
+    } else {
+        pts.push(pts[0]);
+        area.draw(&PathElement::new(pts, style))?
     }
     Ok(())
 }
