@@ -8,14 +8,14 @@
 //! per channel and jointly (all three channels at once):
 //!
 //! * **variance promise**: the true variance of the interval's estimate at
-//!   its stopping n is at most `variance`. For method 1 that is Var[x]/n;
+//!   its stopping n is at most `variance`. For method 1 that is Var\[x\]/n;
 //!   for method 2, whose first `min` samples are stratified,
-//!   (Σ_j Var[x_j] + (n − min)·Var[x])/n², with x_j the sample of stratum
+//!   (Σ_j Var\[x_j\] + (n − min)·Var\[x\])/n², with x_j the sample of stratum
 //!   j (the extra samples are uniform, §4).
-//! * **interval promise**: |interval estimate − E[x]| ≤ z·√variance, with z
+//! * **interval promise**: |interval estimate − E\[x\]| ≤ z·√variance, with z
 //!   the two-sided normal quantile of `confidence`, Φ⁻¹((1 + c)/2).
 //!
-//! The truths E[x], Var[x] (and the strata's) come from
+//! The truths E\[x\], Var\[x\] (and the strata's) come from
 //! [`crate::reference::moments`], once per cell. Lit intervals whose sample
 //! values carry a shadow-ray estimate (non-constant media with a shadow
 //! test, [`crate::sampling::Plan::shadow_estimated`]) have no exact
@@ -112,10 +112,10 @@ pub const CHANNELS: [&str; 4] = ["r", "g", "b", "joint"];
 /// What one event is scored against.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct EventTruth {
-    /// E[x] of one uniform sample: the interval promise's centre.
+    /// E\[x\] of one uniform sample: the interval promise's centre.
     pub mean: [f64; 3],
-    /// E[estimate] at the stopping n when n were fixed: E[x] for method 1;
-    /// (Σ_j E[x_j] + (n − min)·E[x])/n for method 2. The stopping bias is
+    /// E\[estimate\] at the stopping n when n were fixed: E\[x\] for method 1;
+    /// (Σ_j E\[x_j\] + (n − min)·E\[x\])/n for method 2. The stopping bias is
     /// measured against it.
     pub centre: [f64; 3],
     /// The true variance of the estimate at the stopping n.
@@ -141,11 +141,11 @@ pub struct CoverageMeta {
     pub half_width: f64,
     pub min: u32,
     pub max: u32,
-    /// Largest bound on an E[x] error, relative to the half-width (0 for
+    /// Largest bound on an E\[x\] error, relative to the half-width (0 for
     /// closed forms).
     pub truth_error: f64,
     /// The fixed n that would meet the variance promise: σ²/variance (the
-    /// study), or the largest Var[x]/variance over intervals and channels
+    /// study), or the largest Var\[x\]/variance over intervals and channels
     /// (a cell). `None` when unknown.
     pub n_opt: Option<f64>,
     /// Anything a reader must know: excluded events, missing moments.
@@ -201,7 +201,7 @@ pub struct CoverageAccumulator {
     pub events: u64,
     /// Events left out (no exact moments for them).
     pub excluded: u64,
-    /// covered[measure][channel], channel 3 = joint.
+    /// covered\[measure\]\[channel\], channel 3 = joint.
     pub covered: [[u64; 4]; 2],
     /// Stopping n → events.
     pub n_hist: BTreeMap<u32, u64>,
@@ -320,12 +320,12 @@ impl CoverageAccumulator {
 /// The truths of one interval for the events of a cell.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct IntervalTruth {
-    /// E[x] and Var[x] of one uniform sample (method 1, and the extra
+    /// E\[x\] and Var\[x\] of one uniform sample (method 1, and the extra
     /// samples of either method).
     pub mean: [f64; 3],
     pub var1: [f64; 3],
-    /// Σ over the `min` first samples of E[x_j] and Var[x_j] (for method 1
-    /// min·E[x] and min·Var[x]).
+    /// Σ over the `min` first samples of E\[x_j\] and Var\[x_j\] (for method 1
+    /// min·E\[x\] and min·Var\[x\]).
     pub first_mean: [f64; 3],
     pub first_var: [f64; 3],
     pub min: u32,

@@ -1,6 +1,6 @@
 //! The report of one results directory: charts (NAME.svg and NAME.png
 //! beside the CSVs), report.html and report.md, regenerated from the
-//! directory's files alone. `mediabench run` calls [`write`] on its staging directory
+//! directory's files alone. `mediabench run` calls [`write()`] on its staging directory
 //! before the swap; `mediabench report DIR` calls it on an existing one.
 
 use super::charts::{self, DrawError};

@@ -145,7 +145,7 @@ impl StopRule {
 
 /// POV-Ray's `Sample_Threshold` table (PostProcess): with
 /// t = Variance / chdtri(Max−1, c) (or Variance·1e-10 when that quantile is
-/// not positive), Threshold[i] = t·chdtri(i+1, c) for i < Max. With Max = 1
+/// not positive), Threshold\[i\] = t·chdtri(i+1, c) for i < Max. With Max = 1
 /// the table is the single entry 0.
 pub fn threshold_table(
     max: u32,
@@ -173,7 +173,7 @@ pub fn threshold_table(
 }
 
 /// The `ucb` table (module docs): Threshold[n−1] = Variance·chdtri(n−1, c)/n
-/// for n = 2 … Max, and Threshold[0] = 0, so that one sample (which has no
+/// for n = 2 … Max, and Threshold\[0\] = 0, so that one sample (which has no
 /// variance estimate) never stops. Variance 0 gives 0 everywhere, as in
 /// POV-Ray's table; an infinite quantile (confidence 0, exact routine)
 /// gives an infinite threshold, so the rule stops at its first decision.

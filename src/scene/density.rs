@@ -55,7 +55,7 @@ pub enum Pattern {
 }
 
 /// An affine map p ↦ A·p + b, stored as POV-Ray stores a transform's
-/// inverse matrix (rows applied as x·A[0] + y·A[1] + z·A[2] + b).
+/// inverse matrix (rows applied as x·A\[0\] + y·A\[1\] + z·A\[2\] + b).
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Affine {
     /// `a[row][col]`: row i is the contribution of input axis i.
@@ -76,7 +76,7 @@ impl Affine {
         b: [0.0; 3],
     };
 
-    /// Maps a point: component j is x·a[0][j] + y·a[1][j] + z·a[2][j] + b[j].
+    /// Maps a point: component j is x·a\[0\]\[j\] + y·a\[1\]\[j\] + z·a\[2\]\[j\] + b\[j\].
     #[inline(always)]
     pub fn apply(&self, p: Vec3) -> Vec3 {
         let c = |j: usize| p.x * self.a[0][j] + p.y * self.a[1][j] + p.z * self.a[2][j] + self.b[j];

@@ -6,7 +6,7 @@
 use super::{render, slug, tradeoff, Chart, DrawError};
 use crate::report::data::{Cell, Results};
 
-/// Relative errors below this are rounding (see [`tradeoff::FLOOR`]).
+/// Relative errors below this are rounding (the trade-off charts' floor).
 pub const FLOOR: f64 = tradeoff::FLOOR;
 
 /// The run time of a cell: the median over its timing batches of the
