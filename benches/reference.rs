@@ -1,7 +1,7 @@
 //! Time per catalogue scene for a reference at the target accuracy
-//! (issue 4, benchmark; `Settings::default()`: 1e-10 relative, 1e-14
+//! (`Settings::default()`: 1e-10 relative, 1e-14
 //! absolute), under the pov-3.8 physics (sky depth 2e10). Every scene of
-//! the catalogue is measured, including those the driver issue added.
+//! the catalogue is measured, the oracle scenes and the driver's alike.
 //! Goal: a median of 10 ms or less per scene. Run with
 //! `cargo bench --bench reference`; criterion writes each scene's median
 //! to target/criterion/reference/<scene>/new/estimates.json.

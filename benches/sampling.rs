@@ -1,7 +1,7 @@
 //! ns per ray of methods 1, 2 and 3 at the pov-3.8 defaults and at two
 //! heavier settings, on four representative scenes; the bare cost of the
 //! same density and source evaluations (`Plan::bare`); and the runner's
-//! overhead per trial (issue 10). `mediabench bench` prints the overhead
+//! overhead per trial (docs/performance.md). `mediabench bench` prints the overhead
 //! ratios from the same measurements.
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};

@@ -1,6 +1,6 @@
 #!/usr/bin/env bash
 # mediabench against the real POV-Ray 3.7.0.10 (apt-get install -y povray),
-# per ray, on four oracle-style scenes (issue 10).
+# per ray, on four oracle-style scenes (docs/performance.md).
 #
 # Each scene is rendered by POV-Ray at two image sizes with the same
 # sampling settings and one thread; POV-Ray's per-ray cost is the

@@ -1,4 +1,4 @@
-//! The overhead ratio (issue 10): the time a method spends per ray against
+//! The overhead ratio (docs/performance.md): the time a method spends per ray against
 //! the bare cost of the same density and source evaluations, uniform draws
 //! and exp calls called directly in a flat loop ([`Plan::bare`]).
 //!

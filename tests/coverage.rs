@@ -1,4 +1,4 @@
-//! Coverage of the stop rule (issue 6, docs/coverage.md): the measurement
+//! Coverage of the stop rule (docs/coverage.md): the measurement
 //! itself against closed forms, the corrected rule's requirement in the
 //! isolation study, method 2's stratified truths against the sampler, and
 //! the event bookkeeping.
@@ -113,8 +113,8 @@ fn stoprule_file() -> mediabench::experiment::Experiment {
 }
 
 #[test]
-fn the_corrected_rule_keeps_the_interval_promise_where_the_issue_requires() {
-    // Issue 6 item 4: under the corrected rule, interval-promise coverage
+fn the_corrected_rule_keeps_the_interval_promise_where_required() {
+    // The corrected rule's requirement (docs/coverage.md): under it, interval-promise coverage
     // ≥ nominal − 2 points for all four families at min ≥ 5 and confidence
     // 0.9 and 0.99, in every cell of experiments/stoprule.toml's grid with
     // n_opt ≤ max/2, at the file's seed and 20,000 trials. The check is on

@@ -219,7 +219,7 @@ fn mean_std(xs: &[f64]) -> (f64, f64) {
 #[test]
 fn spot8_method_3_jitter_matches_at_distribution_level() {
     // Hard light edges under method 3, compared at distribution level
-    // (issue 3): POV-Ray's 234 pixels of spot8 `m3 s1 j1` (one pass over its
+    // (docs/scene-format.md, replay): POV-Ray's 234 pixels of spot8 `m3 s1 j1` (one pass over its
     // random table, so i.i.d.) against 20,000 mediabench trials from its own
     // seeded PRNG. Mean within 3 standard errors, standard deviation within
     // 10%, and a two-sample KS test at α = 0.001 on each channel. With

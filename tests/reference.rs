@@ -1,4 +1,4 @@
-//! References (issue 4): closed forms against the quadrature, error
+//! References: closed forms against the quadrature, error
 //! bounds, Monte Carlo against the quadrature for every catalogue scene,
 //! per-interval moments against the real sampler, the oracle's exact
 //! answers, stiff and very long rays, and the cache.
@@ -1343,7 +1343,7 @@ fn an_error_bound_stays_honest_when_the_nodes_miss_a_feature() {
 #[test]
 fn every_catalogue_scene_converges_at_the_default_settings() {
     // Under the physics of pov-3.8 (sky depth 2e10) and pov-3.6.1 (1e7,
-    // the 3.6 division by media lists). Times are printed; the issue's goal
+    // the 3.6 division by media lists). Times are printed; the goal
     // is a median of 10 ms or less (the bench measures it properly; this
     // only guards against a gross regression, 10× looser in a debug build).
     for profile in [ProfileId::Pov38, ProfileId::Pov361] {

@@ -1,5 +1,5 @@
 //! `mediabench bench`: the overhead ratio of each method against the bare
-//! cost of its density and source evaluations (issue 10).
+//! cost of its density and source evaluations (docs/performance.md).
 
 use anyhow::Result;
 use mediabench::bench::overhead;

@@ -1,5 +1,5 @@
 //! The isolation study: the stop rule alone on i.i.d. sample values
-//! (issue 6 item 3; docs/coverage.md §3; experiments/stoprule.toml).
+//! (docs/coverage.md §3; experiments/stoprule.toml).
 //!
 //! Each study cell is (family, n_opt, min, max, confidence, rule). With
 //! σ² the family's variance, `variance` is set to V = σ²/n_opt, so that a

@@ -1,5 +1,4 @@
-//! A file cache of references, so a nightly run does not recompute them
-//! (issue 4 item 6).
+//! A file cache of references, so a nightly run does not recompute them.
 //!
 //! The key is the text `mediabench <version>`, the scene's `Debug` form,
 //! the physics switches and the reference settings; its FNV-1a-64 hash

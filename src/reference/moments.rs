@@ -1,5 +1,5 @@
 //! Exact moments of one method-1/2 sample value per interval, for the
-//! coverage study (issue 4 item 4, issue 6; povray-media.md §3.1 step 6).
+//! coverage study (docs/coverage.md; povray-media.md §3.1 step 6).
 //!
 //! One sample of interval [s₀, s₀ + ds] at fraction u is
 //! x(u) = ds·exp(−σ_t(s₀ + u·ds)·u·ds)·S(s₀ + u·ds), with σ_t local at the
@@ -20,7 +20,7 @@
 //!
 //! The shadow transmittance is the exact one. POV-Ray estimates it with
 //! its own samples in non-constant media, which adds variance that these
-//! moments do not contain (issue 6 decides how to treat those cells).
+//! moments do not contain (docs/coverage.md says how those cells are treated).
 
 use super::model::Model;
 use super::quadrature::{flat, spread, tidy_breaks, unseen, Quadrature, FLAT_SPLITS};

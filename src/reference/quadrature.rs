@@ -1,5 +1,5 @@
 //! Adaptive quadrature of the ray integral L = ∫₀^D T(0,x)·S(x) dx per RGB
-//! channel, T(0,x) = exp(−∫₀^x σ_t) (issue 4 item 1; the model is
+//! channel, T(0,x) = exp(−∫₀^x σ_t) (the model is
 //! [`super::model`], povray-media.md §3.1, §6).
 //!
 //! The integral is computed in two passes over a partition of [0, D]

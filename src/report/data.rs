@@ -198,7 +198,7 @@ pub struct CellTrials {
     pub nonfinite: u64,
 }
 
-/// One coverage.csv row (issue 6's coverage study).
+/// One coverage.csv row (docs/coverage.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CoverageRow {
     /// scene/label.
@@ -274,7 +274,7 @@ pub struct StabilityRow {
     pub behaviour: String,
 }
 
-/// One compare.csv row (issue 8's `mediabench compare`).
+/// One compare.csv row (`mediabench compare`, docs/compare.md).
 #[derive(Clone, Debug, PartialEq)]
 pub struct CompareRow {
     /// scene/label.

@@ -423,7 +423,7 @@ impl Plan {
     /// method's structure (no stop rule, no recursion, no interval
     /// bookkeeping beyond the running sums), plus the exp calls the method's
     /// combination makes. Its time is the denominator of the overhead ratio
-    /// (issue 10; `mediabench bench`). Returns a value that keeps the work
+    /// (`mediabench bench`, docs/performance.md). Returns a value that keeps the work
     /// from being optimised away.
     pub fn bare<U: Uniform>(&self, rng: U, ws: &mut Workspace, work: &BareWork) -> f64 {
         match self {
