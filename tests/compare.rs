@@ -7,34 +7,15 @@
 //! Timing is real between two runs: the A/A and injected-change tests
 //! assert on the sampling metrics (rmse, bias, samples, coverage), whose
 //! data are deterministic functions of the seeds, and print what time did.
+
+mod common;
+use common::{mediabench as mb, mediabench_ok as ok};
 use mediabench::compare::{self, Options, Row, Verdict};
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Output;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mediabench-compare-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn mb(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mediabench"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
-}
-
-/// Runs mediabench and requires success.
-fn ok(args: &[&str], dir: &Path) -> Output {
-    let o = mb(args, dir);
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+    common::scratch("compare", name)
 }
 
 fn code(o: &Output) -> i32 {

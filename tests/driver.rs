@@ -2,28 +2,12 @@
 //! metrics over the full nightly, and columns that do not apply left empty.
 mod common;
 
+use common::mediabench_ok as mediabench;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mediabench-driver-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
-}
-
-fn mediabench(args: &[&str], dir: &Path) -> Output {
-    let o = Command::new(env!("CARGO_BIN_EXE_mediabench"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap();
-    assert!(
-        o.status.success(),
-        "{args:?}: {}",
-        String::from_utf8_lossy(&o.stderr)
-    );
-    o
+    common::scratch("driver", name)
 }
 
 fn read(p: &Path) -> Vec<u8> {

@@ -38,9 +38,7 @@ struct Render {
 
 /// A scratch directory for this test process.
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mediabench-live-{}-{name}", std::process::id()));
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("live", name)
 }
 
 /// Renders `scene.pov` with the oracle command line (README §2):

@@ -3,23 +3,22 @@
 //! report.html, bad input as exit 2, `mediabench run` leaving a report,
 //! the committed baseline still reading, and report.html loading in
 //! headless Chromium when it is installed.
+mod common;
 
+use common::mediabench;
 use mediabench::report::charts::Chart;
 use mediabench::report::{data, page};
 use std::collections::BTreeMap;
 use std::io::Write;
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::Command;
 
 fn root() -> PathBuf {
     PathBuf::from(env!("CARGO_MANIFEST_DIR"))
 }
 
 fn scratch(name: &str) -> PathBuf {
-    let d = std::env::temp_dir().join(format!("mediabench-report-{}-{name}", std::process::id()));
-    let _ = std::fs::remove_dir_all(&d);
-    std::fs::create_dir_all(&d).unwrap();
-    d
+    common::scratch("report", name)
 }
 
 /// Copies the files (not subdirectories) of `from` into a new `to`.
@@ -38,14 +37,6 @@ fn small(name: &str) -> PathBuf {
     let d = scratch(name).join("results-small");
     copy_dir(&root().join("tests/fixtures/results-small"), &d);
     d
-}
-
-fn mediabench(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_mediabench"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .unwrap()
 }
 
 /// The width and height attributes of an SVG document's root element,

@@ -94,6 +94,17 @@ impl ResultsDir {
     pub fn get(&self, id: &str) -> Option<&CellData> {
         self.index.get(id).map(|&i| &self.cells[i])
     }
+
+    /// The position of cell `id`, named at `path:line` of a file read after
+    /// summary.csv; an error when summary.csv does not list it.
+    fn position(&self, path: &Path, line: u64, id: &str) -> Result<usize, CompareError> {
+        self.index.get(id).copied().ok_or_else(|| {
+            bad(format!(
+                "{}:{line}: cell `{id}` is not in summary.csv",
+                path.display()
+            ))
+        })
+    }
 }
 
 /// File names compare reads.
@@ -295,12 +306,7 @@ fn read_trial_errors(path: &Path, out: &mut ResultsDir) -> Result<(), CompareErr
     for (line, rec) in t.records()? {
         let get = |i: usize| rec.get(i).unwrap_or("");
         let id = get(cell);
-        let Some(&k) = out.index.get(id) else {
-            return Err(bad(format!(
-                "{}:{line}: cell `{id}` is not in summary.csv",
-                path.display()
-            )));
-        };
+        let k = out.position(path, line, id)?;
         let d = &mut out.cells[k];
         if !d.ran() {
             return Err(bad(format!(
@@ -359,12 +365,7 @@ fn read_timing(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
     for (line, rec) in t.records()? {
         let get = |i: usize| rec.get(i).unwrap_or("");
         let id = get(cell);
-        let Some(&k) = out.index.get(id) else {
-            return Err(bad(format!(
-                "{}:{line}: cell `{id}` is not in summary.csv",
-                path.display()
-            )));
-        };
+        let k = out.position(path, line, id)?;
         let text = get(batches);
         let v = if text.is_empty() {
             Vec::new()
@@ -402,12 +403,7 @@ fn read_coverage(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> 
     for (line, rec) in t.records()? {
         let get = |i: usize| rec.get(i).unwrap_or("");
         let id = get(cell);
-        let Some(&k) = out.index.get(id) else {
-            return Err(bad(format!(
-                "{}:{line}: cell `{id}` is not in summary.csv",
-                path.display()
-            )));
-        };
+        let k = out.position(path, line, id)?;
         // Empty counts mean the row does not apply to the cell.
         if get(events).is_empty() || get(covered).is_empty() {
             continue;

@@ -97,7 +97,7 @@ struct CellRun<'a> {
 }
 
 impl<'a> CellRun<'a> {
-    fn new(cell: &'a CellPlan, inputs: CellInputs) -> Self {
+    fn new(cell: &'a CellPlan, inputs: CellInputs, trials: u64) -> Self {
         let result = CellResult {
             coverage: inputs.coverage.as_ref().map(CellTruth::accumulator),
             ..CellResult::default()
@@ -106,7 +106,11 @@ impl<'a> CellRun<'a> {
             cell,
             inputs,
             result,
-            rows: Vec::new(),
+            rows: Vec::with_capacity(if cell.plan().is_some() {
+                trials as usize
+            } else {
+                0
+            }),
             ws: Workspace::new(),
             estimates: Vec::new(),
             events: Vec::new(),
@@ -133,7 +137,6 @@ impl<'a> CellRun<'a> {
         let hi = trials * (b + 1) / batches;
         self.estimates.clear();
         self.events.clear();
-        self.rows.reserve(trials as usize);
         let start = Instant::now();
         for t in lo..hi {
             self.estimates
@@ -223,7 +226,7 @@ pub fn run_in(
         let done: Vec<(CellResult, Vec<Vec<u8>>)> = pool.install(|| {
             let mut runs: Vec<CellRun> = cells
                 .par_iter()
-                .map(|cell| CellRun::new(cell, inputs(cell)))
+                .map(|cell| CellRun::new(cell, inputs(cell), trials))
                 .collect();
             // Pass b runs batch b of every cell, so a cell's batches are
             // timed at `batches` moments spread over the chunk: a change in

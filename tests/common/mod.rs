@@ -3,7 +3,8 @@
 
 use mediabench::sampling::{MethodConfig, Plan, ProfileId, Seeded, Workspace};
 use mediabench::scene::{catalogue, Scene};
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+use std::process::{Command, Output};
 
 /// A catalogue scene, which must parse.
 pub fn scene(name: &str) -> Scene {
@@ -64,4 +65,33 @@ pub fn homogeneous_box(sigma: f64, e: f64, len: f64) -> Scene {
         emission = {e}
         "#
     ))
+}
+
+/// A fresh, empty scratch directory `mediabench-AREA-PID-NAME` under the
+/// system's temporary directory.
+pub fn scratch(area: &str, name: &str) -> PathBuf {
+    let d = std::env::temp_dir().join(format!("mediabench-{area}-{}-{name}", std::process::id()));
+    let _ = std::fs::remove_dir_all(&d);
+    std::fs::create_dir_all(&d).unwrap();
+    d
+}
+
+/// Runs the mediabench binary with `args` in `dir`.
+pub fn mediabench(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_mediabench"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .unwrap()
+}
+
+/// [`mediabench`], requiring success.
+pub fn mediabench_ok(args: &[&str], dir: &Path) -> Output {
+    let o = mediabench(args, dir);
+    assert!(
+        o.status.success(),
+        "{args:?}: {}",
+        String::from_utf8_lossy(&o.stderr)
+    );
+    o
 }
