@@ -21,6 +21,16 @@ use mediabench::scene::{catalogue, format::parse_scene};
 use proptest::prelude::*;
 use std::panic::{catch_unwind, AssertUnwindSafe};
 
+/// The generator's seed: fixed, so that every run tests the same cases;
+/// `MEDIABENCH_FUZZ_SEED=N` explores others (README, "Testing").
+fn seed() -> proptest::test_runner::RngSeed {
+    let n = std::env::var("MEDIABENCH_FUZZ_SEED")
+        .ok()
+        .and_then(|v| v.parse().ok())
+        .unwrap_or(20261213);
+    proptest::test_runner::RngSeed::Fixed(n)
+}
+
 /// Values that stress parsers and samplers.
 const VALUES: &[&str] = &[
     "0",
@@ -321,7 +331,7 @@ fn scene_texts() -> Vec<&'static str> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 5000, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
     #[test]
     fn mutated_scene_files(idx in 0usize..1000, muts in prop::collection::vec(mutation(), 1..4)) {
         let texts = scene_texts();
@@ -341,7 +351,7 @@ fn experiment_texts() -> Vec<&'static str> {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
     #[test]
     fn mutated_experiment_files(idx in 0usize..1000, muts in prop::collection::vec(mutation(), 1..4)) {
         let texts = experiment_texts();
@@ -368,7 +378,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 3000, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
     #[test]
     fn random_parameter_values(
         scene in 0usize..1000,
@@ -399,7 +409,7 @@ proptest! {
 }
 
 proptest! {
-    #![proptest_config(ProptestConfig { cases: 120, failure_persistence: None, ..ProptestConfig::default() })]
+    #![proptest_config(ProptestConfig { cases: 120, failure_persistence: None, rng_seed: seed(), ..ProptestConfig::default() })]
     #[test]
     fn the_command_line_exits_0_or_2_on_mutated_scenes(idx in 0usize..1000, muts in prop::collection::vec(mutation(), 1..3)) {
         let texts = scene_texts();

@@ -1488,3 +1488,28 @@ fn per_interval_moments_work_for_every_catalogue_scene() {
     let limit = if cfg!(debug_assertions) { 10.0 } else { 1.0 };
     assert!(slowest.0 <= limit, "{}: {} s", slowest.1, slowest.0);
 }
+
+#[test]
+fn a_density_periodic_from_the_ray_start_has_an_empty_near_field() {
+    // The catalogue's bands scene with its axis scaled so that the ray
+    // crosses 800,000 and 8,000,000 periods: both go through the periodic
+    // far field, whose near field [0, x₀] is empty here (x₀ = 0; it used
+    // to index an empty leaf list). Whole periods of a sine average alike,
+    // so the two radiances agree to the default tolerance (1e-10).
+    let with_axis = |k: f64| {
+        let mut s = catalogue::get("bands").unwrap().unwrap();
+        for d in &mut s.media[0].densities {
+            if let Pattern::Bands { axis, .. } = &mut d.pattern {
+                *axis = Vec3::new(0.0, 0.0, k);
+            }
+        }
+        let m = Model::new(&s, &Physics::default()).expect("a model");
+        Quadrature::new(&m, Settings::default()).run()
+    };
+    let (a, b) = (with_axis(1e5), with_axis(1e6));
+    for c in 0..3 {
+        assert!(a.converged && b.converged, "{a:?} {b:?}");
+        let rel = (a.value[c] - b.value[c]).abs() / a.value[c].abs();
+        assert!(rel < 1e-9, "channel {c}: {} vs {}", a.value[c], b.value[c]);
+    }
+}

@@ -910,6 +910,14 @@ impl<'m> Quadrature<'m> {
     /// starting at optical depth `tau0`; the tolerance is max(rel·|L|,
     /// abs) per channel.
     pub fn integrate_range(&self, pts: &[f64], tau0: V3, rel: f64, abs: f64) -> RangeResult {
+        // An empty range (lo = hi: the near field of a density periodic from
+        // the ray's start) partitions into one point and contributes nothing.
+        if pts.len() < 2 {
+            return RangeResult {
+                converged: true,
+                ..RangeResult::default()
+            };
+        }
         let lv = self.tau_leaves(pts, tau0);
         // Where the optical depth from the range start reaches 1/4, 1/2, 1,
         // 2, … 512 in some channel: an optically thick ray's radiance lives

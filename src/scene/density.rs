@@ -192,7 +192,16 @@ impl Pattern {
             Pattern::Exponential { axis, height } => {
                 (-q.dot(*axis) / height).exp().min(HARNESS_MAX)
             }
-            Pattern::Gaussian { width } => (-q.dot(q) / (2.0 * width * width)).exp(),
+            Pattern::Gaussian { width } => {
+                // At the centre the value is 1 even when width² underflows
+                // to 0 (which would make the exponent 0/0).
+                let d = q.dot(q);
+                if d == 0.0 {
+                    1.0
+                } else {
+                    (-d / (2.0 * width * width)).exp()
+                }
+            }
             Pattern::Bands { axis, frequency } => {
                 0.5 * (1.0 + (std::f64::consts::TAU * frequency * q.dot(*axis)).sin())
             }
@@ -269,7 +278,9 @@ fn lattice(seed: u64, i: i64, j: i64, k: i64) -> f64 {
 /// Smooth value noise: lattice values blended with the quintic fade
 /// 6t⁵ − 15t⁴ + 10t³, so the density is C² and stays in [0, 1).
 fn value_noise(seed: u64, q: Vec3) -> f64 {
-    let fade = |t: f64| t * t * t * (t * (t * 6.0 - 15.0) + 10.0);
+    // The quintic fade rounds to just above 1 near t = 1; a weight above 1
+    // would make the lerps extrapolate, below 0 next to a zero corner.
+    let fade = |t: f64| (t * t * t * (t * (t * 6.0 - 15.0) + 10.0)).min(1.0);
     let (fx, fy, fz) = (q.x.floor(), q.y.floor(), q.z.floor());
     let (i, j, k) = (fx as i64, fy as i64, fz as i64);
     let (u, v, w) = (fade(q.x - fx), fade(q.y - fy), fade(q.z - fz));
@@ -325,6 +336,25 @@ mod tests {
             .then_scale(Vec3::new(2.0, 2.0, 2.0))
             .then_translate(Vec3::new(0.0, 0.0, 1.0));
         assert_eq!(a.apply(z(3.0)).z, 1.0);
+    }
+
+    #[test]
+    fn a_gaussian_of_vanishing_width_is_finite() {
+        // width² underflows to 0: the centre is 1, everywhere else 0.
+        let g = Pattern::Gaussian { width: 1e-300 };
+        assert_eq!(g.value(z(0.0)), 1.0);
+        assert_eq!(g.value(z(0.4)), 0.0);
+    }
+
+    #[test]
+    fn noise_next_to_a_zero_lattice_corner_is_not_negative() {
+        // Seed 0's corner (0, 0, 0) is exactly 0; just below x = 0 the
+        // fade weight rounded above 1 and the lerp went below 0.
+        let n = Pattern::Noise { seed: 0 };
+        for i in 1..2000 {
+            let q = Vec3::new(-3.7e-7 * i as f64, -6.1e-7, 1e-7 * i as f64);
+            assert!(n.value(q) >= 0.0, "{q:?}: {}", n.value(q));
+        }
     }
 
     #[test]
