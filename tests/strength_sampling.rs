@@ -1,0 +1,133 @@
+//! The sampling core's text forms, value by value: every value every
+//! switch allows is set and read back, bad values are refused, and
+//! `#version` values parse within their range. Written for the sampled
+//! mutation score (docs/testing.md): the profiles' round trip covers only
+//! the values some profile uses, so a deleted match arm for any other
+//! value went unseen.
+
+use mediabench::sampling::profile::{PovVersion, ProfileId, Switches, SWITCHES};
+
+/// The first profile's switches, the state each case starts from.
+fn base() -> Switches {
+    ProfileId::ALL[0].switches()
+}
+
+/// The values a switch's `values` column lists, or sample values for its
+/// integer and number kinds.
+fn values_of(values: &str) -> Vec<String> {
+    match values {
+        "true | false" => vec!["true".into(), "false".into()],
+        "integer >= 1" => vec!["1".into(), "7".into(), "100000".into()],
+        "number > 0" => vec!["1e7".into(), "2e10".into(), "0.5".into()],
+        list => list.split(" | ").map(String::from).collect(),
+    }
+}
+
+#[test]
+fn every_listed_value_of_every_switch_is_set_and_read_back() {
+    let mut checked = 0;
+    for info in SWITCHES {
+        let values = values_of(info.values);
+        assert!(values.len() >= 2, "{}: {}", info.name, info.values);
+        for v in &values {
+            let mut sw = base();
+            sw.set(info.name, v)
+                .unwrap_or_else(|e| panic!("{} = {v}: {e}", info.name));
+            let got = sw.get(info.name).unwrap();
+            if info.values == "number > 0" {
+                assert_eq!(got.parse::<f64>().unwrap(), v.parse::<f64>().unwrap());
+            } else {
+                assert_eq!(&got, v, "switch {}", info.name);
+            }
+            checked += 1;
+        }
+        // Different values give different switches (each value lands in
+        // its own state, not a default).
+        let states: Vec<Switches> = values
+            .iter()
+            .map(|v| {
+                let mut sw = base();
+                sw.set(info.name, v).unwrap();
+                sw
+            })
+            .collect();
+        for i in 0..states.len() {
+            for j in 0..i {
+                assert_ne!(
+                    states[i], states[j],
+                    "{}: {} and {}",
+                    info.name, values[i], values[j]
+                );
+            }
+        }
+    }
+    assert!(checked >= 45, "{checked} values checked");
+}
+
+#[test]
+fn bad_values_are_refused_with_the_allowed_list() {
+    for info in SWITCHES {
+        let mut sw = base();
+        for bad in ["", "maybe", "-1", "0"] {
+            // 0 is a valid boolean ("off"), so skip it there.
+            if bad == "0" && info.values == "true | false" {
+                continue;
+            }
+            let err = sw
+                .set(info.name, bad)
+                .expect_err(&format!("{} = {bad:?}", info.name));
+            assert_eq!(err.allowed, info.values);
+            assert_eq!(err.name, info.name);
+        }
+        assert_eq!(
+            sw,
+            base(),
+            "{}: a refused value changed the switches",
+            info.name
+        );
+    }
+    let err = base().set("no_such_switch", "true").unwrap_err();
+    assert_eq!(err.message, "unknown switch");
+    assert!(err.allowed.contains("sky_depth"));
+    assert!(base().get("no_such_switch").is_none());
+    // Non-finite sky depths are refused.
+    for v in ["inf", "NaN", "-5"] {
+        assert!(base().set("sky_depth", v).is_err(), "{v}");
+    }
+}
+
+#[test]
+fn boolean_spellings_and_the_centered_alias() {
+    for (v, want) in [
+        ("on", "true"),
+        ("yes", "true"),
+        ("1", "true"),
+        ("off", "false"),
+        ("no", "false"),
+        ("0", "false"),
+    ] {
+        let mut sw = base();
+        sw.set("float32", v).unwrap();
+        assert_eq!(sw.get("float32").unwrap(), want, "{v}");
+    }
+    let mut sw = base();
+    sw.set("jitter", "centered").unwrap();
+    assert_eq!(sw.get("jitter").unwrap(), "centred");
+}
+
+#[test]
+fn pov_versions_parse_within_their_range() {
+    assert_eq!("none".parse::<PovVersion>(), Ok(PovVersion::None));
+    assert_eq!("3.7".parse::<PovVersion>(), Ok(PovVersion::Declared(3.7)));
+    assert_eq!("1".parse::<PovVersion>(), Ok(PovVersion::Declared(1.0)));
+    assert_eq!("4".parse::<PovVersion>(), Ok(PovVersion::Declared(4.0)));
+    for bad in ["0.9", "4.01", "x", "", "NaN"] {
+        let e = bad.parse::<PovVersion>().unwrap_err();
+        assert!(e.contains(&format!("`{bad}`")), "{e}");
+    }
+    assert_eq!(PovVersion::Declared(3.5).to_string(), "3.5");
+    assert_eq!(PovVersion::None.to_string(), "none");
+    // The 3.5 override starts at 3.5 exactly (within 1e-9).
+    assert!(PovVersion::Declared(3.5 - 1e-10).applies_35_override());
+    assert!(!PovVersion::Declared(3.499).applies_35_override());
+}
