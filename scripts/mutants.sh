@@ -151,10 +151,29 @@ mkdir -p "$SCRATCH"
 OUT=$SCRATCH/run
 mkdir -p "$OUT"
 # The scratch tree is HEAD exactly, its target dir kept between runs so
-# that builds stay incremental.
-rm -rf "$SCRATCH/src-tree"
-mkdir -p "$SCRATCH/src-tree"
-git archive "$COMMIT" | tar -x -C "$SCRATCH/src-tree"
+# that builds stay incremental: only files whose content changed are
+# replaced (keeping the others' times), and files HEAD lacks are removed.
+rm -rf "$SCRATCH/export"
+mkdir -p "$SCRATCH/export" "$SCRATCH/src-tree"
+git archive "$COMMIT" | tar -x -C "$SCRATCH/export"
+python3 - "$SCRATCH/export" "$SCRATCH/src-tree" <<'EOF'
+import filecmp, os, shutil, sys
+src, dst = sys.argv[1], sys.argv[2]
+keep = set()
+for root, dirs, files in os.walk(src):
+    for f in files:
+        rel = os.path.relpath(os.path.join(root, f), src)
+        keep.add(rel)
+        a, b = os.path.join(src, rel), os.path.join(dst, rel)
+        if not os.path.exists(b) or not filecmp.cmp(a, b, shallow=False):
+            os.makedirs(os.path.dirname(b), exist_ok=True)
+            shutil.copy2(a, b)
+for root, dirs, files in os.walk(dst):
+    for f in files:
+        rel = os.path.relpath(os.path.join(root, f), dst)
+        if rel not in keep:
+            os.remove(os.path.join(dst, rel))
+EOF
 cd "$SCRATCH/src-tree"
 export CARGO_TARGET_DIR=$SCRATCH/target
 
