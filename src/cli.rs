@@ -259,6 +259,16 @@ pub struct RunArgs {
     /// With --baseline: compare cells that ran under different profiles.
     #[arg(long = "across-profiles", requires = "baseline")]
     pub across_profiles: bool,
+    /// CPU seconds the timing phase may spend (replaces the experiment's
+    /// `timing_budget`, 2 by default; 0 measures no time).
+    #[arg(long = "timing-budget", value_name = "SECONDS")]
+    pub timing_budget: Option<f64>,
+    /// TEST ONLY: slow one method's timed estimates by spinning for
+    /// FRACTION of their cost after each, without counted work (checks
+    /// that compare's time test sees a slowdown its exact cost check
+    /// cannot). Recorded in manifest.json; never for real measurements.
+    #[arg(long = "test-spin", value_name = "METHOD=FRACTION", hide = true)]
+    pub test_spin: Option<String>,
 }
 
 #[cfg(test)]

@@ -3,6 +3,7 @@
 //! staging directory that replaces the results directory in one rename.
 
 use crate::experiment::runner::{self, CellInputs, CellResult, RunOptions};
+use crate::experiment::timing;
 use crate::experiment::truth::{physics_key, Truth};
 use crate::experiment::{CellPlan, Experiment, RunPlan, Shard};
 use crate::report::layout::{self, RunLayout};
@@ -36,6 +37,10 @@ pub struct DriverOptions {
     pub overrides: BTreeMap<String, String>,
     /// The other command-line options, flag → value, for the manifest.
     pub run_options: BTreeMap<String, String>,
+    /// `--timing-budget`: replaces the experiment's `timing_budget`.
+    pub timing_budget: Option<f64>,
+    /// The hidden, test-only `--test-spin` slowdown.
+    pub test_spin: Option<crate::experiment::timing::Spin>,
 }
 
 /// What a run left behind.
@@ -150,7 +155,7 @@ pub fn run(
         stop_rule: plan.columns.stop_rule,
         stability: !plan.experiment.stability.is_empty(),
     };
-    let result = (|| -> Result<(Vec<CellResult>, f64, f64), DriverError> {
+    let result = (|| -> Result<(Vec<CellResult>, f64, f64, timing::TimingSummary), DriverError> {
         let t = Instant::now();
         let raw = outputs::TRIALS.written.applies(&kind);
         let mut sink = tables::TrialFiles::create(&layout.staging, &plan.columns, raw)
@@ -181,6 +186,22 @@ pub fn run(
         sink.finish().map_err(io_err(&layout.staging))?;
         let trials_s = t.elapsed().as_secs_f64();
 
+        // Time, apart from the data: estimates of their own, discarded.
+        let (times, timing_summary) = timing::run(
+            &plan,
+            &timing::TimingOptions {
+                budget_s: opts.timing_budget.unwrap_or(plan.experiment.timing_budget),
+                batches: plan.experiment.batches,
+                threads: opts.threads,
+                spin: opts.test_spin.clone(),
+            },
+        )
+        .map_err(io_err(&layout.staging))?;
+        let mut results = results;
+        for (r, t) in results.iter_mut().zip(times) {
+            r.timing = t;
+        }
+
         let t = Instant::now();
         let p = layout.staged(layout::SUMMARY);
         tables::write_summary(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
@@ -206,9 +227,9 @@ pub fn run(
             let p = layout.staged(layout::STABILITY);
             crate::report::stability::write(&p, &plan, &results, &truth_of).map_err(io_err(&p))?;
         }
-        Ok((results, trials_s, t.elapsed().as_secs_f64()))
+        Ok((results, trials_s, t.elapsed().as_secs_f64(), timing_summary))
     })();
-    let (results, trials_s, outputs_s) = match result {
+    let (results, trials_s, outputs_s, timing_summary) = match result {
         Ok(r) => r,
         Err(e) => {
             layout.abandon();
@@ -217,6 +238,7 @@ pub fn run(
     };
     phases.trials = trials_s;
     phases.outputs = outputs_s;
+    phases.timing = timing_summary.seconds;
 
     let end_unix = manifest::now_unix();
     let mut m = Manifest {
@@ -246,6 +268,19 @@ pub fn run(
         phases,
         peak_rss_bytes: manifest::peak_rss_bytes(),
         warnings,
+        timing: Some(manifest::TimingInfo {
+            budget_seconds: timing_summary.budget_s,
+            batches_per_cell: plan.experiment.batches,
+            target_batch_ns: timing_summary.target_batch_ns,
+            cost_rays: timing::COST_RAYS,
+            reference_units: timing_summary.reference_units,
+            reference_ns_per_unit: timing_summary.reference_ns_per_unit,
+            clock: "thread CPU time (CLOCK_THREAD_CPUTIME_ID)".into(),
+            test_spin: timing_summary
+                .spin
+                .as_ref()
+                .map(|s| format!("method {} +{}", s.method, s.fraction)),
+        }),
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
@@ -458,6 +493,7 @@ fn finish_study(
         build_id: manifest::build_id(),
         plan_hash: None,
         warnings: Vec::new(),
+        timing: None,
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");

@@ -108,6 +108,8 @@ fn a_small_run_writes_its_files_maps_and_headline() {
             shard: None,
             overrides: Default::default(),
             run_options: Default::default(),
+            timing_budget: None,
+            test_spin: None,
         },
     )
     .unwrap();

@@ -56,6 +56,27 @@ pub fn run(a: RunArgs) -> Result<u8> {
             .into());
         }
     }
+    let timing_budget = match a.timing_budget {
+        Some(b) if !(0.0..=experiment::spec::MAX_TIMING_BUDGET_S).contains(&b) => {
+            return Err(BadInput(format!(
+                "--timing-budget {b} is out of range: CPU seconds from 0 (no timing) to {}, e.g. 2",
+                experiment::spec::MAX_TIMING_BUDGET_S
+            ))
+            .into())
+        }
+        b => b,
+    };
+    let test_spin = a
+        .test_spin
+        .as_deref()
+        .map(experiment::timing::Spin::parse)
+        .transpose()
+        .map_err(BadInput)?;
+    if test_spin.is_some() {
+        eprintln!(
+            "warning: --test-spin is a test-only slowdown: this run's times are not the code's"
+        );
+    }
     let gate = match &a.baseline {
         None => None,
         Some(dir) => Some((dir.clone(), gate_options(&a, exps.len(), shard)?)),
@@ -115,6 +136,8 @@ pub fn run(a: RunArgs) -> Result<u8> {
             shard,
             overrides: overrides.to_map(),
             run_options: run_options(&a),
+            timing_budget,
+            test_spin: test_spin.clone(),
         };
         let o = if e.canonical.is_some() {
             driver::run_canonical(e, &opts)
@@ -164,6 +187,8 @@ fn run_options(a: &RunArgs) -> BTreeMap<String, String> {
         "across-profiles",
         a.across_profiles.then(|| "true".to_string()),
     );
+    put("timing-budget", a.timing_budget.map(|x| x.to_string()));
+    put("test-spin", a.test_spin.clone());
     m
 }
 

@@ -68,6 +68,14 @@ pub struct CellData {
     pub trial_ranges: Vec<(u64, u64)>,
     /// timing.csv's `batch_ns_per_ray`, when the cell has a timing row.
     pub batch_ns: Option<Vec<f64>>,
+    /// timing.csv's `batch_ref_per_ray` (time per ray in units of the
+    /// reference workload), when the file has it.
+    pub batch_ref: Option<Vec<f64>>,
+    /// timing.csv's `batch_ref_ns` (the reference's CPU ns per unit).
+    pub ref_ns: Option<Vec<f64>>,
+    /// The exact work of the cell's timing stream (timing.csv's cost
+    /// columns), when the file has it.
+    pub cost: Option<Cost>,
     /// coverage.csv's rows of this cell.
     pub coverage: Vec<CoverageRow>,
 }
@@ -77,6 +85,16 @@ impl CellData {
     pub fn ran(&self) -> bool {
         self.status == "ok"
     }
+}
+
+/// The work of a cell's timing stream: counts over `rays` estimates
+/// that every run of the same code repeats exactly.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq)]
+pub struct Cost {
+    pub rays: u64,
+    pub samples: u64,
+    pub density_evals: u64,
+    pub light_evals: u64,
 }
 
 /// What manifest.json says, as far as compare cares.
@@ -501,36 +519,66 @@ pub fn pool(sq: &[f64; 3], truth: &[Option<f64>; 3], relative: bool) -> f64 {
     sum / k as f64
 }
 
+/// A `;`-separated list of finite values in column `col` (empty: none).
+fn finite_list(path: &Path, line: u64, col: &str, text: &str) -> Result<Vec<f64>, CompareError> {
+    if text.is_empty() {
+        return Ok(Vec::new());
+    }
+    text.split(';')
+        .map(|x| {
+            opt_num(path, line, col, x)
+                .map(|o| o.unwrap_or(f64::NAN))
+                .and_then(|v| {
+                    if v.is_finite() {
+                        Ok(v)
+                    } else {
+                        Err(bad(format!(
+                            "{}:{line}: column `{col}`: `{x}` is not a finite time",
+                            path.display()
+                        )))
+                    }
+                })
+        })
+        .collect()
+}
+
 fn read_timing(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
     let mut t = Table::open(path)?;
     let cell = t.col("cell")?;
     let batches = t.col("batch_ns_per_ray")?;
+    // Files before the timing phase had neither.
+    let optional = |name: &str| t.headers.iter().position(|h| h == name);
+    let refs = optional("batch_ref_per_ray");
+    let ref_ns = optional("batch_ref_ns");
+    let cost_cols = [
+        optional("cost_rays"),
+        optional("cost_samples"),
+        optional("cost_density_evals"),
+        optional("cost_light_evals"),
+    ];
     for (line, rec) in t.records()? {
         let get = |i: usize| rec.get(i).unwrap_or("");
         let id = get(cell);
         let k = out.position(path, line, id)?;
-        let text = get(batches);
-        let v = if text.is_empty() {
-            Vec::new()
-        } else {
-            text.split(';')
-                .map(|x| {
-                    opt_num(path, line, "batch_ns_per_ray", x)
-                        .map(|o| o.unwrap_or(f64::NAN))
-                        .and_then(|v| {
-                            if v.is_finite() {
-                                Ok(v)
-                            } else {
-                                Err(bad(format!(
-                                    "{}:{line}: column `batch_ns_per_ray`: `{x}` is not a finite time",
-                                    path.display()
-                                )))
-                            }
-                        })
-                })
-                .collect::<Result<Vec<f64>, _>>()?
-        };
-        out.cells[k].batch_ns = Some(v);
+        let d = &mut out.cells[k];
+        d.batch_ns = Some(finite_list(path, line, "batch_ns_per_ray", get(batches))?);
+        if let Some(i) = refs {
+            d.batch_ref = Some(finite_list(path, line, "batch_ref_per_ray", get(i))?);
+        }
+        if let Some(i) = ref_ns {
+            d.ref_ns = Some(finite_list(path, line, "batch_ref_ns", get(i))?);
+        }
+        if let [Some(r), Some(s), Some(de), Some(l)] = cost_cols {
+            if !get(r).is_empty() {
+                let n = |i: usize, name: &str| count(path, line, name, get(i));
+                d.cost = Some(Cost {
+                    rays: n(r, "cost_rays")?,
+                    samples: n(s, "cost_samples")?,
+                    density_evals: n(de, "cost_density_evals")?,
+                    light_evals: n(l, "cost_light_evals")?,
+                });
+            }
+        }
     }
     Ok(())
 }

@@ -9,7 +9,8 @@
 //! | `bias` | mean over channels of \|bias/truth\| | Welch's t per channel, Bonferroni over distinct channels |
 //! | `samples` | mean view-ray samples per ray | Mann–Whitney U on per-trial samples |
 //! | `nonfinite` | share of non-finite trials | two proportions |
-//! | `time` | median over batches of ns per ray | Mann–Whitney U on the batches (≥ 10 per side) |
+//! | `time` | median over batches of the time per ray in reference units (ns per ray in older files) | Mann–Whitney U on the batches (≥ 10 per side) |
+//! | `cost:M` | the timing stream's samples, density or light evaluations per ray | exact |
 //! | `coverage:M` | covered/events of measure M, per channel | two proportions |
 //!
 //! A metric whose data have zero variance on both sides (methods 2 and 3
@@ -115,6 +116,7 @@ pub fn cell_rows(b: &CellData, c: &CellData, time: bool, coverage: bool) -> Vec<
     if time {
         rows.push(timing(b, c));
     }
+    rows.extend(cost_rows(b, c));
     if coverage {
         rows.extend(coverage_rows(b, c));
     }
@@ -289,7 +291,7 @@ fn nonfinite(b: &CellData, c: &CellData) -> Row {
     r
 }
 
-fn median(v: &[f64]) -> f64 {
+pub fn median(v: &[f64]) -> f64 {
     let mut s = v.to_vec();
     s.sort_by(f64::total_cmp);
     let n = s.len();
@@ -300,12 +302,29 @@ fn median(v: &[f64]) -> f64 {
     }
 }
 
-/// Time per ray: Mann–Whitney U over the timing batches.
+/// Time per ray: Mann–Whitney U over the timing batches, in units of
+/// the reference workload timed just before each batch when both sides
+/// have them (a change of the machine's speed cancels), else in ns.
 fn timing(b: &CellData, c: &CellData) -> Row {
     let mut r = row(&b.id, "time");
-    let (Some(tb), Some(tc)) = (&b.batch_ns, &c.batch_ns) else {
-        r.note = "no timing row on one side".into();
-        return r;
+    let (tb, tc) = match (&b.batch_ref, &c.batch_ref) {
+        (Some(x), Some(y)) if !x.is_empty() && !y.is_empty() => {
+            if let (Some(nb), Some(nc)) = (&b.batch_ns, &c.batch_ns) {
+                r.note = format!(
+                    "reference units per ray; median CPU ns per ray {:.0} against {:.0}",
+                    median(nb),
+                    median(nc)
+                );
+            }
+            (x, y)
+        }
+        _ => match (&b.batch_ns, &c.batch_ns) {
+            (Some(x), Some(y)) => (x, y),
+            _ => {
+                r.note = "no timing row on one side".into();
+                return r;
+            }
+        },
     };
     r.n_base = Some(tb.len() as u64);
     r.n_cand = Some(tc.len() as u64);
@@ -315,11 +334,51 @@ fn timing(b: &CellData, c: &CellData) -> Row {
     }
     values(&mut r, median(tb), median(tc));
     if tb.len() < MIN_BATCHES || tc.len() < MIN_BATCHES {
-        r.note = format!("fewer than {MIN_BATCHES} timing batches: not tested");
+        r.note = join(
+            &r.note,
+            &format!("fewer than {MIN_BATCHES} timing batches: not tested"),
+        );
         return r;
     }
     tested(&mut r, Test::MannWhitney, mann_whitney(tb, tc));
     r
+}
+
+/// The deterministic cost of the timing stream, per ray: samples,
+/// density and light evaluations, compared exactly (the counts repeat
+/// exactly in every run of the same code, whatever the seed or machine
+/// load). Light evaluations only where some side has any.
+fn cost_rows(b: &CellData, c: &CellData) -> Vec<Row> {
+    let (Some(cb), Some(cc)) = (b.cost, c.cost) else {
+        return Vec::new();
+    };
+    if cb.rays == 0 || cc.rays == 0 {
+        return Vec::new();
+    }
+    let mut rows = Vec::new();
+    for (name, xb, xc) in [
+        ("cost:samples", cb.samples, cc.samples),
+        ("cost:density_evals", cb.density_evals, cc.density_evals),
+        ("cost:light_evals", cb.light_evals, cc.light_evals),
+    ] {
+        if name == "cost:light_evals" && xb == 0 && xc == 0 {
+            continue;
+        }
+        let mut r = row(&b.id, name);
+        r.n_base = Some(cb.rays);
+        r.n_cand = Some(cc.rays);
+        let (vb, vc) = (xb as f64 / cb.rays as f64, xc as f64 / cc.rays as f64);
+        values(&mut r, vb, vc);
+        r.test = Test::Exact;
+        r.p_value = Some(if cb.rays == cc.rays && xb == xc {
+            1.0
+        } else {
+            0.0
+        });
+        r.note = "the timing stream's exact work per ray".into();
+        rows.push(r);
+    }
+    rows
 }
 
 /// How far a coverage rate falls below its nominal value.

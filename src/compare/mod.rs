@@ -316,6 +316,9 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
     }
     let family = verdict::decide(&mut rows, opts);
     let mut warnings = warnings;
+    if opts.time {
+        warnings.extend(machine_speed(&b, &c, opts));
+    }
     warnings.extend(time_drift(&rows, opts));
     Ok(Comparison {
         base_dir: base.to_path_buf(),
@@ -385,11 +388,38 @@ fn partners(
     Ok(partner)
 }
 
+/// A note when the reference workload ran at another speed in the two
+/// runs (median over cells of each cell's median CPU ns per reference
+/// unit) by more than the time noise threshold: the machine's speed
+/// changed between the runs, and the time rows, in reference units,
+/// have that change divided out.
+fn machine_speed(b: &ResultsDir, c: &ResultsDir, opts: &Options) -> Option<String> {
+    let side = |d: &ResultsDir| -> Option<f64> {
+        let v: Vec<f64> = d
+            .cells
+            .iter()
+            .filter_map(|x| x.ref_ns.as_ref().filter(|r| !r.is_empty()))
+            .map(|r| metrics::median(r))
+            .collect();
+        (!v.is_empty()).then(|| metrics::median(&v))
+    };
+    let ratio = side(c)? / side(b)?;
+    ((ratio - 1.0).abs() > opts.time_noise).then(|| {
+        format!(
+            "the reference workload took {ratio:.3}× its base time in the candidate run: the \
+             machine ran {} between the runs; the time rows are in reference units, which \
+             divide that out",
+            if ratio > 1.0 { "slower" } else { "faster" }
+        )
+    })
+}
+
 /// A warning when the median cell's time ratio (cand/base) is beyond the
 /// time noise threshold: the whole candidate run was faster or slower.
-/// That is either a change to code every cell runs or a change in the
-/// machine's speed between the runs, and one comparison cannot tell them
-/// apart (docs/compare.md, "Timing A/A").
+/// With times in reference units (docs/compare.md, "How time is
+/// measured") the machine's speed is divided out, so that is most likely
+/// a change to code every cell runs; with times in ns (older files) it
+/// may as well be the machine.
 fn time_drift(rows: &[Row], opts: &Options) -> Option<String> {
     let mut ratios: Vec<f64> = rows
         .iter()
@@ -407,9 +437,9 @@ fn time_drift(rows: &[Row], opts: &Options) -> Option<String> {
     ((median - 1.0).abs() > opts.time_noise).then(|| {
         format!(
             "time per ray: the median cell's candidate/base ratio is {median:.3}, beyond the \
-             {}% time noise threshold: the whole candidate run was {}. That is a change to code \
-             every cell runs or a change in the machine's speed between the runs; rerun both \
-             on the same quiet machine before trusting the time rows",
+             {}% time noise threshold: the whole candidate run was {}, relative to the \
+             reference workload where both runs timed it. That is a change to code every cell \
+             runs, or (times in ns, without a reference) a change in the machine's speed",
             100.0 * opts.time_noise,
             if median > 1.0 { "slower" } else { "faster" }
         )

@@ -42,8 +42,11 @@ pub fn decide(rows: &mut [Row], opts: &Options) -> usize {
 /// criterion's rule for one row whose p_adjusted is known.
 pub fn verdict(r: &Row, opts: &Options) -> Verdict {
     let significant = r.p_adjusted.is_some_and(|p| p < opts.alpha);
+    // The cost counts are exact: any change is a change of the work.
     let noise = if r.metric == "time" {
         opts.time_noise
+    } else if r.metric.starts_with("cost:") {
+        0.0
     } else {
         opts.noise
     };

@@ -6,6 +6,7 @@ pub mod overrides;
 pub mod plan;
 pub mod runner;
 pub mod spec;
+pub mod timing;
 pub mod truth;
 pub mod warnings;
 

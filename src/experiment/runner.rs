@@ -10,15 +10,15 @@
 //! When the chunk is done its rows go to the sink in (cell, trial) order,
 //! read back from the spill files through a bounded buffer, and only the
 //! compact per-cell accumulators stay.
-//! Times are measured over batches of trials (the experiment's `batches`,
-//! 10 by default) around the estimates alone. Batch b of every cell of a
-//! chunk runs before batch b+1 of any, so that each cell is timed at
-//! moments spread over the run rather than in one burst.
+//! The data trials are never timed: time per ray is measured apart, on
+//! estimates of their own ([`super::timing`]), so that the data cannot
+//! depend on the machine. A cell's trials run in `batches` parts (the
+//! experiment's `batches`), part b of every cell of a chunk before part
+//! b+1 of any.
 //!
 //! Cells with a stop rule also score their stop events for coverage.csv
-//! (`crate::coverage`). Inside the timed loop the only extra work is
-//! copying each estimate's few `StopEvent`s into a reusable per-batch
-//! buffer; they are scored after the batch's clock stops.
+//! (`crate::coverage`): each estimate's few `StopEvent`s are copied into a
+//! reusable per-piece buffer and scored in trial order.
 
 use super::plan::{CellPlan, RunPlan};
 use super::seed::trial_seed;
@@ -26,7 +26,6 @@ use crate::coverage::{CellTruth, CoverageAccumulator};
 use crate::sampling::{Estimate, Seeded, StopEvent, Workspace};
 use crate::stats::CellAccumulator;
 use std::path::{Path, PathBuf};
-use std::time::Instant;
 
 /// One trial's row for trial-errors.csv (and trials.csv with `--raw`).
 #[derive(Clone, Debug, PartialEq)]
@@ -41,10 +40,9 @@ pub struct TrialRow {
 #[derive(Clone, Debug, Default)]
 pub struct CellResult {
     pub acc: CellAccumulator,
-    /// Nanoseconds per ray of each timing batch.
-    pub batch_ns_per_ray: Vec<f64>,
-    /// Trials per batch.
-    pub batch_trials: Vec<u64>,
+    /// Its times, measured apart from the trials ([`super::timing`]);
+    /// the driver fills them after the trials.
+    pub timing: super::timing::CellTiming,
     /// Coverage of the stop rule, for cells that have one.
     pub coverage: Option<CoverageAccumulator>,
 }
@@ -98,11 +96,6 @@ pub const PIECE: u64 = 4096;
 
 /// Bytes read back from a spill file at a time.
 const SPILL_READ: usize = 1 << 20;
-
-/// Untimed estimates before each timing batch of a cell, with their own
-/// seeds: the batch starts with warm caches although other cells ran since
-/// the cell's previous batch.
-const WARM_UP: u64 = 1;
 
 /// One cell's trials in progress: its batches run one pass at a time
 /// ([`run_in`]), its state carried from pass to pass.
@@ -206,9 +199,9 @@ impl<'a> CellRun<'a> {
         }
     }
 
-    /// Runs batch `b` of `batches` over `trials` trials, in pieces of at
-    /// most [`PIECE`]: each piece's estimates timed, then scored in trial
-    /// order and formatted by `sink`. Returns the trials run.
+    /// Runs part `b` of `batches` over `trials` trials, in pieces of at
+    /// most [`PIECE`]: each piece's estimates, then scored in trial order
+    /// and formatted by `sink`. Returns the trials run.
     fn batch(
         &mut self,
         b: u64,
@@ -221,14 +214,6 @@ impl<'a> CellRun<'a> {
         };
         let seed = self.cell.seed;
         let scoring = self.result.coverage.is_some();
-        // The warm-up estimates use seeds of their own and are discarded,
-        // so the data do not depend on them.
-        for k in 0..WARM_UP {
-            p.estimate(
-                Seeded::new(trial_seed(!seed, b * WARM_UP + k)),
-                &mut self.ws,
-            );
-        }
         let lo = trials * b / batches;
         let hi = trials * (b + 1) / batches;
         // Buffers of one piece, dropped with the batch: only the cells
@@ -236,20 +221,17 @@ impl<'a> CellRun<'a> {
         let mut estimates: Vec<Estimate> = Vec::with_capacity((hi - lo).min(PIECE) as usize);
         let mut events: Vec<StopEvent> = Vec::new();
         let mut rows: Vec<TrialRow> = Vec::with_capacity((hi - lo).min(PIECE) as usize);
-        let mut ns: u128 = 0;
         let mut t0 = lo;
         while t0 < hi {
             let t1 = hi.min(t0 + PIECE);
             estimates.clear();
             events.clear();
-            let start = Instant::now();
             for t in t0..t1 {
                 estimates.push(p.estimate(Seeded::new(trial_seed(seed, t)), &mut self.ws));
                 if scoring {
                     events.extend_from_slice(self.ws.stop_events());
                 }
             }
-            ns += start.elapsed().as_nanos();
             rows.clear();
             let mut next = 0;
             for (k, e) in estimates.iter().enumerate() {
@@ -274,10 +256,6 @@ impl<'a> CellRun<'a> {
             self.rows.keep(sink.format(self.cell, &rows))?;
             t0 = t1;
         }
-        self.result
-            .batch_ns_per_ray
-            .push(ns as f64 / (hi - lo) as f64);
-        self.result.batch_trials.push(hi - lo);
         Ok(hi - lo)
     }
 }
@@ -353,11 +331,7 @@ pub fn run_in(
                     CellRun::new(cell, inputs(cell), rows)
                 })
                 .collect();
-            // Pass b runs batch b of every cell, so a cell's batches are
-            // timed at `batches` moments spread over the chunk: a change in
-            // the machine's speed during the run lands in the spread of
-            // each cell's batches, where the timing comparison sees it as
-            // noise, instead of shifting all of one cell's batches at once.
+            // Pass b runs part b of every cell.
             for b in 0..batches {
                 runs.par_iter_mut().try_for_each(|r| {
                     let n = r.batch(b, batches, trials, formatter)?;

@@ -28,6 +28,9 @@ pub struct ExperimentFile {
     pub seed: Option<Spanned<i64>>,
     pub trials: Option<Spanned<i64>>,
     pub batches: Option<Spanned<i64>>,
+    /// CPU seconds the timing phase may spend (docs/compare.md, "How time
+    /// is measured"); 0 measures no time.
+    pub timing_budget: Option<Spanned<f64>>,
     /// A budget of view-ray samples per estimate for every cell: method 3
     /// stops refining and methods 1 and 2 stop taking extra samples there
     /// (the estimate's `budget_hit`); a cell whose minimum passes alone
@@ -356,7 +359,11 @@ pub struct Experiment {
     pub file_hash: String,
     pub seed: u64,
     pub trials: usize,
+    /// Timing batches per cell.
     pub batches: usize,
+    /// CPU seconds the timing phase may spend, in total
+    /// (`crate::experiment::timing`); 0 measures no time.
+    pub timing_budget: f64,
     pub max_samples_per_ray: Option<u64>,
     pub scenes: Vec<Scene>,
     pub configs: Vec<ConfigEntry>,
@@ -372,6 +379,10 @@ pub struct Experiment {
 
 /// Upper limits that keep a run bounded.
 pub const MAX_TRIALS: i64 = 10_000_000;
+
+/// The largest timing budget an experiment or `--timing-budget` may ask
+/// for, in CPU seconds (an hour).
+pub const MAX_TIMING_BUDGET_S: f64 = 3600.0;
 
 fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
     Some(s.span())
@@ -1069,6 +1080,20 @@ impl Experiment {
         let default_trials = if f.stoprule.is_some() { 20_000 } else { 256 };
         let trials = positive(&f.trials, "trials", default_trials, MAX_TRIALS)? as usize;
         let batches = positive(&f.batches, "batches", 10, 1000)? as usize;
+        let timing_budget = match &f.timing_budget {
+            None => super::timing::DEFAULT_BUDGET_S,
+            Some(s) if (0.0..=MAX_TIMING_BUDGET_S).contains(s.get_ref()) => *s.get_ref(),
+            Some(s) => {
+                return b.err(
+                    span(s),
+                    "timing_budget",
+                    format!("{} is out of range", s.get_ref()),
+                    Some(format!(
+                        "CPU seconds from 0 (no timing) to {MAX_TIMING_BUDGET_S}, e.g. 2.0"
+                    )),
+                )
+            }
+        };
         let seed = match &f.seed {
             None => 1,
             Some(s) if *s.get_ref() >= 0 => *s.get_ref() as u64,
@@ -1121,6 +1146,7 @@ impl Experiment {
                 seed,
                 trials,
                 batches,
+                timing_budget,
                 max_samples_per_ray: None,
                 scenes: Vec::new(),
                 configs: Vec::new(),
@@ -1161,6 +1187,7 @@ impl Experiment {
                 seed,
                 trials,
                 batches,
+                timing_budget,
                 max_samples_per_ray: None,
                 scenes: Vec::new(),
                 configs: Vec::new(),
@@ -1410,6 +1437,7 @@ impl Experiment {
             seed,
             trials,
             batches,
+            timing_budget,
             max_samples_per_ray,
             scenes,
             configs,

@@ -500,28 +500,35 @@ pub const STOPRULE: &[Column] = &[
     ),
 ];
 
-/// timing.csv: measured times, apart from the deterministic data.
+/// timing.csv: measured times, apart from the deterministic data
+/// (`crate::experiment::timing`: each cell's timing stream, never its data
+/// trials), and the exact work of that stream.
 pub const TIMING: &[Column] = &[
     col("cell", Always, "", "scene/label"),
-    col("trials", Always, "count", "trials timed"),
+    col(
+        "rays",
+        Always,
+        "count",
+        "estimates timed, over every batch (of the cell's timing stream, not its trials)",
+    ),
     col("batches", Always, "count", "timing batches"),
     col(
         "ns_per_ray",
         Always,
         "ns",
-        "total time of the estimates / trials",
+        "CPU time of the timed estimates / rays",
     ),
     col(
         "ns_per_ray_median",
         Always,
         "ns",
-        "median over batches of the batch's time per ray",
+        "median over batches of the batch's CPU time per ray",
     ),
     col(
         "ns_per_ray_min",
         Always,
         "ns",
-        "fastest batch's time per ray",
+        "fastest batch's CPU time per ray",
     ),
     col(
         "efficiency",
@@ -533,7 +540,55 @@ pub const TIMING: &[Column] = &[
         "batch_ns_per_ray",
         Always,
         "ns",
-        "each batch's time per ray, separated by ';' (for compare's Mann–Whitney test)",
+        "each batch's CPU time per ray, separated by ';'",
+    ),
+    col(
+        "batch_rays",
+        Always,
+        "count",
+        "each batch's rays, separated by ';'",
+    ),
+    col(
+        "batch_ref_ns",
+        Always,
+        "ns",
+        "each batch's reference workload (a fixed loop sharing no code with the sampler, alternated with the rays): CPU time per unit, separated by ';'",
+    ),
+    col(
+        "batch_ref_per_ray",
+        Always,
+        "ref",
+        "each batch's time per ray in reference units: the median over its sub-batches of ns per ray / ns per reference unit, separated by ';' (compare's Mann–Whitney test)",
+    ),
+    col(
+        "cost_rays",
+        Always,
+        "count",
+        "estimates in the timing stream whose work is counted (the cost columns)",
+    ),
+    col(
+        "cost_samples",
+        Always,
+        "count",
+        "view-ray media samples over the cost rays (exact: compare compares it exactly)",
+    ),
+    col(
+        "cost_density_evals",
+        Always,
+        "count",
+        "density evaluations over the cost rays (exact)",
+    ),
+    col(
+        "cost_light_evals",
+        Always,
+        "count",
+        "light evaluations over the cost rays (exact)",
+    ),
+    col(
+        "cost_shadow_evals",
+        Always,
+        "count",
+        "shadow rays integrated over the cost rays (exact)",
     ),
 ];
 

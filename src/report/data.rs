@@ -702,10 +702,15 @@ fn load_timing(path: &Path) -> Result<HashMap<String, Timing>, BadInput> {
     let mut t = Table::open(path, &["cell", "ns_per_ray"])?;
     let mut out = HashMap::new();
     t.each(|r| {
+        // A row without times (a run with timing_budget = 0) still names
+        // its cell's cost; the report has no time for it.
+        let Some(ns_per_ray) = r.f64("ns_per_ray")? else {
+            return Ok(());
+        };
         out.insert(
             r.req("cell")?,
             Timing {
-                ns_per_ray: r.req_f64("ns_per_ray")?,
+                ns_per_ray,
                 ns_per_ray_median: r.f64("ns_per_ray_median")?,
                 efficiency: r.f64("efficiency")?,
             },

@@ -11,6 +11,34 @@ pub struct Phases {
     pub trials: f64,
     pub outputs: f64,
     pub report: f64,
+    /// The timing phase (`crate::experiment::timing`), counting pass
+    /// included.
+    #[serde(default)]
+    pub timing: f64,
+}
+
+/// How a run measured time (`crate::experiment::timing`,
+/// docs/compare.md "How time is measured").
+#[derive(Clone, Debug, Default, Serialize, Deserialize, PartialEq)]
+pub struct TimingInfo {
+    /// CPU seconds the timed batches may take (0: no time measured).
+    pub budget_seconds: f64,
+    /// Timing batches per cell.
+    pub batches_per_cell: usize,
+    /// The CPU time a cell's batch aimed at, in ns.
+    pub target_batch_ns: f64,
+    /// Estimates in each cell's timing stream (its work is the cost).
+    pub cost_rays: u64,
+    /// Units of the reference workload before each batch.
+    pub reference_units: u64,
+    /// CPU ns per reference unit, median over the run's batches.
+    pub reference_ns_per_unit: f64,
+    /// The clock: the thread's CPU time.
+    pub clock: String,
+    /// The test-only slowdown (`run --test-spin METHOD=FRACTION`), when
+    /// it was on: the run's times are not the code's.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub test_spin: Option<String>,
 }
 
 /// The manifest of one results directory.
@@ -68,6 +96,10 @@ pub struct Manifest {
     /// runs them (`experiment::warnings`); absent when there are none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+    /// How time was measured; absent for the studies, which have no
+    /// timing phase.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing: Option<TimingInfo>,
 }
 
 /// Seconds since the Unix epoch.

@@ -396,46 +396,65 @@ pub fn write_timing(
     truth: &dyn Fn(&CellPlan) -> Option<Truth>,
 ) -> std::io::Result<()> {
     let mut f = CsvFile::create(path, columns::TIMING, &plan.columns)?;
+    let list = |v: &mut dyn Iterator<Item = String>| v.collect::<Vec<_>>().join(";");
     for (cell, r) in plan.cells.iter().zip(results) {
-        if cell.plan().is_none() || r.batch_ns_per_ray.is_empty() {
+        if cell.plan().is_none() {
             continue;
         }
-        let trials: u64 = r.batch_trials.iter().sum();
-        let total: f64 = r
-            .batch_ns_per_ray
-            .iter()
-            .zip(&r.batch_trials)
-            .map(|(ns, t)| ns * *t as f64)
-            .sum();
-        let ns = total / trials as f64;
-        let mut sorted = r.batch_ns_per_ray.clone();
-        sorted.sort_by(f64::total_cmp);
-        let median = if sorted.len() % 2 == 1 {
-            sorted[sorted.len() / 2]
-        } else {
-            0.5 * (sorted[sorted.len() / 2 - 1] + sorted[sorted.len() / 2])
-        };
+        let t = &r.timing;
         let mut row = BTreeMap::new();
         row.insert("cell", cell.id.clone());
-        row.insert("trials", trials.to_string());
-        row.insert("batches", r.batch_ns_per_ray.len().to_string());
-        row.insert("ns_per_ray", num(ns));
-        row.insert("ns_per_ray_median", num(median));
-        row.insert("ns_per_ray_min", num(sorted[0]));
-        if let Some(t) = truth(cell) {
+        if let Some(c) = t.cost {
+            row.insert("cost_rays", c.rays.to_string());
+            row.insert("cost_samples", c.samples.to_string());
+            row.insert("cost_density_evals", c.density_evals.to_string());
+            row.insert("cost_light_evals", c.light_evals.to_string());
+            row.insert("cost_shadow_evals", c.shadow_evals.to_string());
+        }
+        row.insert("batches", t.batch_ns_per_ray.len().to_string());
+        let rays: u64 = t.batch_rays.iter().sum();
+        row.insert("rays", rays.to_string());
+        if !t.batch_ns_per_ray.is_empty() {
+            let total: f64 = t
+                .batch_ns_per_ray
+                .iter()
+                .zip(&t.batch_rays)
+                .map(|(ns, n)| ns * *n as f64)
+                .sum();
+            let ns = total / rays as f64;
+            let mut sorted = t.batch_ns_per_ray.clone();
+            sorted.sort_by(f64::total_cmp);
+            let median = if sorted.len() % 2 == 1 {
+                sorted[sorted.len() / 2]
+            } else {
+                0.5 * (sorted[sorted.len() / 2 - 1] + sorted[sorted.len() / 2])
+            };
+            row.insert("ns_per_ray", num(ns));
+            row.insert("ns_per_ray_median", num(median));
+            row.insert("ns_per_ray_min", num(sorted[0]));
+            if let Some(tr) = truth(cell) {
+                row.insert(
+                    "efficiency",
+                    opt(CellSummary::new(&r.acc, tr.rgb).efficiency(ns)),
+                );
+            }
             row.insert(
-                "efficiency",
-                opt(CellSummary::new(&r.acc, t.rgb).efficiency(ns)),
+                "batch_ns_per_ray",
+                list(&mut t.batch_ns_per_ray.iter().map(|x| num(*x))),
+            );
+            row.insert(
+                "batch_rays",
+                list(&mut t.batch_rays.iter().map(u64::to_string)),
+            );
+            row.insert(
+                "batch_ref_ns",
+                list(&mut t.batch_ref_ns.iter().map(|x| num(*x))),
+            );
+            row.insert(
+                "batch_ref_per_ray",
+                list(&mut t.batch_ref_per_ray.iter().map(|x| num(*x))),
             );
         }
-        row.insert(
-            "batch_ns_per_ray",
-            r.batch_ns_per_ray
-                .iter()
-                .map(|x| num(*x))
-                .collect::<Vec<_>>()
-                .join(";"),
-        );
         f.row(&row)?;
     }
     f.finish()
