@@ -24,3 +24,4 @@ pub mod seed;
 pub mod stats;
 pub mod sum;
 pub mod transmittance;
+pub mod uniform;

@@ -10,14 +10,17 @@ use std::path::Path;
 /// layer, never on one of its own layer or above.
 const LAYERS: &[&[&str]] = &[
     // Foundations: no dependencies inside the crate (but `error` on `input`).
-    &["color", "sum", "seed", "input", "fsutil"],
+    &["color", "sum", "seed", "input", "fsutil", "uniform"],
     &["error"],
     // The scene description: geometry, patterns, media, lights, keywords.
     &["scene"],
+    // Estimators of transmittance on one segment (the sampling core's
+    // modern view-ray estimators use them).
+    &["transmittance"],
     // The sampling core.
     &["sampling"],
-    // The truth, estimators of transmittance, per-cell statistics.
-    &["reference", "transmittance", "stats"],
+    // The truth, per-cell statistics.
+    &["reference", "stats"],
     &["coverage", "canonical"],
     &["experiment"],
     &["report", "replay", "bench"],

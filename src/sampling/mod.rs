@@ -12,13 +12,14 @@
 pub mod chi2;
 pub mod estimators;
 pub mod intervals;
+pub mod modern;
 pub mod plan;
 pub mod profile;
 pub mod regular;
 pub mod settings;
 pub mod stoprule;
 pub(crate) mod tracer;
-pub mod uniform;
+pub use crate::uniform;
 
 use crate::color::Channel;
 use crate::scene::Scene;
@@ -434,6 +435,14 @@ impl Plan {
         }
     }
 
+    /// For a whole-ray estimator (docs/radiance.md): whether it is
+    /// unbiased on this scene (its transmittance estimators are unbiased,
+    /// and delta tracking's collision estimator meets
+    /// `modern::emission_unbiased`). `None` for POV-Ray's methods.
+    pub fn unbiased(&self) -> Option<bool> {
+        with_plan!(self, p => p.modern.as_ref().map(|m| m.unbiased))
+    }
+
     /// The length of the media segment.
     pub fn depth(&self) -> f64 {
         with_plan!(self, p => p.depth)
@@ -461,6 +470,7 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
     );
     buf.stop_events.clear();
     buf.positions.clear();
+    buf.whole = None;
     let mut t = Tracer {
         plan,
         rng,
@@ -470,6 +480,14 @@ fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) ->
     t.c.intervals = ivs.len() as u32;
     dispatch!(plan.control.method, E => E::view(&mut t, &mut ivs));
     let counters = t.c;
+    if let Some((radiance, transmittance)) = buf.whole.take() {
+        buf.view = ivs;
+        return Estimate {
+            radiance,
+            transmittance,
+            counters,
+        };
+    }
     let (te, od) = if plan.sw.stable_numerics {
         combine_compensated(&ivs)
     } else {

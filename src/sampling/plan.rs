@@ -126,6 +126,9 @@ pub struct PlanT<T> {
     pub(crate) settings: Vec<Resolved>,
     /// The harness's sample budget per estimate, if any.
     pub(crate) budget: Option<u64>,
+    /// What a whole-ray estimator needs (majorants, transmittance
+    /// estimators); `None` for POV-Ray's methods.
+    pub(crate) modern: Option<Box<super::modern::ModernC>>,
 }
 
 /// Resolves the settings of every medium of `scene` under `cfg`.
@@ -275,7 +278,20 @@ impl<T: Channel> PlanT<T> {
             shadow_media: uses_extinction,
             lit_intervals: layout.cone_tests > 0,
         };
+        let modern = if control.method.whole_ray() {
+            Some(Box::new(super::modern::ModernC::new(
+                scene,
+                &segment.ray,
+                segment.depth,
+                control.samples_min,
+                &sw,
+                control.method.collisions_only(),
+            )))
+        } else {
+            None
+        };
         Ok(PlanT {
+            modern,
             ray: segment.ray,
             depth: segment.depth,
             container: scene.container.clone(),

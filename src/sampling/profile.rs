@@ -102,6 +102,8 @@ impl ProfileId {
             shadowless_scatter: false,
             phase_mix: PhaseMix::Average,
             sky_depth: SKY_DEPTH_37,
+            view_transmittance: "ratio",
+            shadow_transmittance: "ratio",
         };
         let pov361 = Switches {
             stop_test: StopTest::SignedAny,
@@ -369,6 +371,11 @@ pub struct Switches {
     pub shadowless_scatter: bool,
     pub phase_mix: PhaseMix,
     pub sky_depth: f64,
+    /// The transmittance estimator (a `transmittance::REGISTRY` name) the
+    /// whole-ray estimators use for T(0, t) along the view ray.
+    pub view_transmittance: &'static str,
+    /// The same for shadow rays.
+    pub shadow_transmittance: &'static str,
 }
 
 /// Whether a switch changes the model (and so the truth) or only the
@@ -419,6 +426,8 @@ pub const SWITCHES: &[SwitchInfo] = &[
     SwitchInfo { name: "stable_numerics", kind: SwitchKind::Estimator, spec: "docs/numerics.md", values: "true | false", meaning: "the harness's stable arithmetic instead of POV-Ray's: expm1 in method 3's (1-e^-t)/t, Welford's variance for the stop rule, compensated sums when combining intervals" },
     SwitchInfo { name: "shadowless_scatter", kind: SwitchKind::Physics, spec: "§2.2", values: "true | false", meaning: "shadowless lights scatter in media (without a shadow test); POV-Ray never lets them" },
     SwitchInfo { name: "phase_mix", kind: SwitchKind::Physics, spec: "§6.2", values: "average | per-list | weighted", meaning: "combined phase factor: sum over media divided by the number of media (3.7+), of media lists (3.6), or weighted by each medium's sigma_s" },
+    SwitchInfo { name: "view_transmittance", kind: SwitchKind::Estimator, spec: "docs/radiance.md", values: "a transmittance estimator (docs/transmittance.md)", meaning: "the transmittance estimator of T(0,t) on the view ray for the whole-ray estimators (methods 4 to 8); POV-Ray's methods ignore it" },
+    SwitchInfo { name: "shadow_transmittance", kind: SwitchKind::Estimator, spec: "docs/radiance.md", values: "a transmittance estimator (docs/transmittance.md)", meaning: "the transmittance estimator of shadow rays for the whole-ray estimators (methods 4 to 8); POV-Ray's methods ignore it" },
     SwitchInfo { name: "sky_depth", kind: SwitchKind::Physics, spec: "§2.1", values: "number > 0", meaning: "hit distance of a sky ray: 2e10 in 3.7+, 1e7 in 3.6" },
 ];
 
@@ -527,6 +536,18 @@ impl Switches {
                     _ => return Err(bad()),
                 }
             }
+            "view_transmittance" | "shadow_transmittance" => {
+                let e = crate::transmittance::entry(value).ok_or_else(|| SwitchError {
+                    name: name.into(),
+                    message: format!("`{value}` is not a transmittance estimator"),
+                    allowed: crate::transmittance::names(),
+                })?;
+                if name == "view_transmittance" {
+                    self.view_transmittance = e.name;
+                } else {
+                    self.shadow_transmittance = e.name;
+                }
+            }
             "sky_depth" => match value.parse::<f64>() {
                 Ok(v) if v.is_finite() && v > 0.0 => self.sky_depth = v,
                 _ => return Err(bad()),
@@ -583,6 +604,8 @@ impl Switches {
                 PhaseMix::Weighted => "weighted".into(),
             },
             "sky_depth" => format!("{:e}", self.sky_depth),
+            "view_transmittance" => self.view_transmittance.into(),
+            "shadow_transmittance" => self.shadow_transmittance.into(),
             _ => return None,
         };
         Some(s)

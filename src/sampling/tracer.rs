@@ -79,6 +79,9 @@ pub(crate) struct Buffers<T> {
     /// recorded in `positions` (tests and `show --trace`).
     pub record: bool,
     pub positions: Vec<f64>,
+    /// Set by an estimator of the whole ray (`WHOLE_RAY`): its radiance
+    /// and transmittance, which replace the combination of intervals.
+    pub whole: Option<([f64; 3], [f64; 3])>,
 }
 
 /// Traces one ray of a plan with one uniform stream.
@@ -105,7 +108,7 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
     /// The density colour of medium `m` at `p`: the product of its density
     /// functions, 1 without any.
     #[inline]
-    fn density(&mut self, m: usize, p: Vec3) -> Rgb<T> {
+    pub(crate) fn density(&mut self, m: usize, p: Vec3) -> Rgb<T> {
         let med = &self.plan.media[m];
         let mut c = Rgb::<T>::ONE;
         for d in &med.densities {
@@ -282,34 +285,40 @@ impl<'a, T: Channel, U: Uniform> Tracer<'a, T, U> {
         lr: &LightRay,
         light: &LightC<T>,
     ) -> Option<Rgb<T>> {
-        let plan = self.plan;
-        if !plan.work.shadow_media {
-            return None;
-        }
-        let depth = match plan.container {
-            Container::Atmosphere { .. } => {
-                if light.media_attenuation && lr.distance > SHADOW_TOLERANCE {
-                    lr.distance
-                } else {
-                    return None;
-                }
-            }
-            _ => {
-                let t = plan.container.exit_distance(p, lr.direction)?;
-                // SMALL_TOLERANCE and SHADOW_TOLERANCE are both 1e-3.
-                if t > SMALL_TOLERANCE.max(SHADOW_TOLERANCE) && t < lr.distance - SHADOW_TOLERANCE {
-                    t
-                } else {
-                    return None;
-                }
-            }
-        };
+        let depth = self.shadow_depth(p, lr, light)?;
         self.c.shadow_evals += 1;
         let ray = Ray {
             origin: p,
             direction: lr.direction,
         };
         Some(self.shadow_media(ray, depth))
+    }
+
+    /// The length of media a shadow ray from `p` toward `light` crosses,
+    /// or `None` when it crosses none (see `shadow_transmittance`).
+    pub(crate) fn shadow_depth(&self, p: Vec3, lr: &LightRay, light: &LightC<T>) -> Option<f64> {
+        let plan = self.plan;
+        if !plan.work.shadow_media {
+            return None;
+        }
+        match plan.container {
+            Container::Atmosphere { .. } => {
+                if light.media_attenuation && lr.distance > SHADOW_TOLERANCE {
+                    Some(lr.distance)
+                } else {
+                    None
+                }
+            }
+            _ => {
+                let t = plan.container.exit_distance(p, lr.direction)?;
+                // SMALL_TOLERANCE and SHADOW_TOLERANCE are both 1e-3.
+                if t > SMALL_TOLERANCE.max(SHADOW_TOLERANCE) && t < lr.distance - SHADOW_TOLERANCE {
+                    Some(t)
+                } else {
+                    None
+                }
+            }
+        }
     }
 
     /// exp(−τ) along a shadow ray of length `depth` (§2.1): one unlit

@@ -34,7 +34,10 @@ pub struct MediaSettings {
 pub const KEYWORDS: &[(&str, &str)] = &[
     ("intervals", "integer >= 1"),
     ("samples", "Min or Min,Max (integers, 1 <= Min <= Max)"),
-    ("method", "1, 2 or 3"),
+    (
+        "method",
+        "1, 2 or 3 (POV-Ray); 4 to 8 (the whole-ray estimators of docs/radiance.md)",
+    ),
     ("jitter", "number"),
     ("aa_level", "integer >= 1"),
     ("aa_threshold", "number > 0"),
@@ -156,6 +159,11 @@ macro_rules! estimators {
             Random = 1 => method1::Method1, "Method 1: random samples per interval, with the variance/confidence stop rule.";
             Even = 2 => method2::Method2, "Method 2: evenly spaced samples with jitter.";
             Adaptive = 3 => method3::Method3, "Method 3: adaptive subdivision with aa_level and aa_threshold.";
+            Tracking = 4 => tracking::Tracking, "Tracking with null collisions over the whole ray (docs/radiance.md).";
+            Delta = 5 => delta::Delta, "Delta tracking's analogue collision estimator (biased where an emitting medium has no extinction; docs/radiance.md).";
+            Marching = 6 => marching::Marching, "Stratified ray marching with an unbiased transmittance (docs/radiance.md).";
+            Equiangular = 7 => equiangular::Equiangular, "Equiangular sampling per light over its lit segment, stratified emission (docs/radiance.md).";
+            Mis = 8 => mis::Mis, "MIS (balance heuristic) of equiangular and truncated free-flight sampling, stratified emission (docs/radiance.md).";
         }
     };
 }

@@ -5,7 +5,7 @@
 //! majorant depth, for the power series' majorant-proportional points.
 
 use super::{Lookups, Piece, Problem};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// A tentative collision: its position, the index of its piece, the
 /// rate the flight ran at there and its reciprocal (computed once per
@@ -188,7 +188,7 @@ pub fn at_depth(p: &Problem, mut s: f64) -> (f64, f64) {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::sampling::Seeded;
+    use crate::uniform::Seeded;
 
     #[test]
     fn flights_cross_piece_boundaries_and_stop_at_b() {

@@ -25,7 +25,7 @@ pub mod track_length;
 pub mod unbiased_ray_marching;
 pub mod unidirectional;
 
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// One piece of a piecewise-constant bound: the value `mu` on [t0, t1).
 #[derive(Clone, Copy, Debug, PartialEq)]

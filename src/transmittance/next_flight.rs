@@ -6,7 +6,7 @@
 
 use super::flights::at_majorant;
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Next-flight ratio tracking.
 pub struct NextFlight;

@@ -11,7 +11,7 @@
 //! at jitter 0, hence zero variance and biased.
 
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// How the sample count is chosen.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]

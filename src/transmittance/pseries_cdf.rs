@@ -9,7 +9,7 @@
 
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// The CMF power series.
 pub struct PseriesCdf {

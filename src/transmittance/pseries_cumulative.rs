@@ -7,7 +7,7 @@
 
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// The cumulative power series.
 pub struct PseriesCumulative;

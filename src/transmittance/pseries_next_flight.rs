@@ -8,7 +8,7 @@
 
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Power-series next-flight ratio tracking.
 pub struct PseriesNextFlight;

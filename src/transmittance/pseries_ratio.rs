@@ -7,7 +7,7 @@
 
 use super::flights::Points;
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// N ~ Poisson(λ) by inversion of one uniform (log-space terms, so that
 /// e^{−λ} may underflow); its logarithms and exponentials are counted in

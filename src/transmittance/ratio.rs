@@ -7,7 +7,7 @@
 
 use super::flights::at_majorant;
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Ratio tracking.
 pub struct Ratio;

@@ -5,7 +5,7 @@
 //! on average), and the bias shrinks as N grows.
 
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Stratified jittered ray marching at the matched lookup count.
 pub struct RayMarching;

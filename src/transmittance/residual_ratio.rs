@@ -11,7 +11,7 @@
 
 use super::flights::Flights;
 use super::{Budget, Estimator, Lookups, Piece, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Residual ratio tracking with the minorant as control.
 pub struct ResidualRatio;

@@ -9,7 +9,7 @@
 //! constant along the segment (every comb is exact, X = 0).
 
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
-use crate::sampling::Uniform;
+use crate::uniform::Uniform;
 
 /// Unbiased ray marching.
 pub struct UnbiasedRayMarching {

@@ -17,6 +17,8 @@ impl ViewEstimator for Method1 {
     const STOP_RULE: bool = true;
     const PLACEMENT: Placement = Placement::Uniform;
     const DEFERRED: bool = false;
+    const WHOLE_RAY: bool = false;
+    const COLLISIONS_ONLY: bool = false;
 
     fn view<T: Channel, U: Uniform>(t: &mut Tracer<'_, T, U>, ivs: &mut [IvState<T>]) {
         t.regular_view::<Self>(ivs);

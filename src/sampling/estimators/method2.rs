@@ -18,6 +18,8 @@ impl ViewEstimator for Method2 {
     const STOP_RULE: bool = true;
     const PLACEMENT: Placement = Placement::Strata;
     const DEFERRED: bool = false;
+    const WHOLE_RAY: bool = false;
+    const COLLISIONS_ONLY: bool = false;
 
     fn view<T: Channel, U: Uniform>(t: &mut Tracer<'_, T, U>, ivs: &mut [IvState<T>]) {
         t.regular_view::<Self>(ivs);

@@ -39,6 +39,8 @@ impl ViewEstimator for Method3 {
     const STOP_RULE: bool = false;
     const PLACEMENT: Placement = Placement::Adaptive;
     const DEFERRED: bool = true;
+    const WHOLE_RAY: bool = false;
+    const COLLISIONS_ONLY: bool = false;
 
     fn view<T: Channel, U: Uniform>(t: &mut Tracer<'_, T, U>, ivs: &mut [IvState<T>]) {
         for iv in ivs.iter_mut() {

@@ -49,6 +49,15 @@ pub(crate) trait ViewEstimator {
     /// sample is attenuated from its interval's start and summed into the
     /// interval (methods 1 and 2).
     const DEFERRED: bool;
+    /// True when the estimator estimates the whole ray itself (the modern
+    /// estimators of docs/radiance.md): `view` leaves its radiance and
+    /// transmittance in the tracer's buffers, and the plan precomputes the
+    /// majorants and transmittance estimators it needs.
+    const WHOLE_RAY: bool;
+    /// True when the estimator scores only at real collisions (delta
+    /// tracking's analogue estimator): it is then biased where an emitting
+    /// medium has no extinction (docs/radiance.md).
+    const COLLISIONS_ONLY: bool;
 
     /// Samples every view-ray interval of one estimate, leaving te/samples
     /// and od/samples as each interval's estimates.
@@ -130,6 +139,16 @@ impl Method {
         dispatch!(self, E => E::exps_per_subinterval(sw))
     }
 
+    /// True when the estimator scores only at real collisions.
+    pub fn collisions_only(self) -> bool {
+        dispatch!(self, E => E::COLLISIONS_ONLY)
+    }
+
+    /// True when the estimator estimates the whole ray (docs/radiance.md).
+    pub fn whole_ray(self) -> bool {
+        dispatch!(self, E => E::WHOLE_RAY)
+    }
+
     /// True when samples are combined by the estimator itself.
     pub fn deferred(self) -> bool {
         dispatch!(self, E => E::DEFERRED)
@@ -148,7 +167,7 @@ mod tests {
         assert_eq!(Method::from_number(0), None);
         assert_eq!(
             Method::ALL.iter().map(|m| m.number()).collect::<Vec<_>>(),
-            [1, 2, 3]
+            [1, 2, 3, 4, 5, 6, 7, 8]
         );
     }
 
