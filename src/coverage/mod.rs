@@ -382,6 +382,15 @@ impl CellTruth {
                 f64::EPSILON
             };
         let n = plan.intervals().len();
+        if plan.switches().samples_length.is_some() {
+            meta.note =
+                "samples_length varies the first pass by interval; every event excluded".into();
+            return Some(CellTruth {
+                meta,
+                intervals: vec![None; n],
+                zero_tolerance,
+            });
+        }
         let physics = Physics::from_switches(plan.switches());
         let model = match Model::new(scene, &physics) {
             Ok(m) => m,

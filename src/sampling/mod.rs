@@ -395,9 +395,19 @@ impl Plan {
 
     /// View-ray samples every estimate takes before any adaptive step.
     pub fn base_samples(&self) -> u64 {
-        let c = self.control();
-        let n = self.intervals().len() as u64;
-        n * dispatch!(c.method, E => E::base_samples(c, self.switches()))
+        fn of<T>(p: &PlanT<T>) -> u64 {
+            p.intervals
+                .iter()
+                .map(|iv| {
+                    let c = Resolved {
+                        samples_min: p.interval_min(iv.ds),
+                        ..p.control
+                    };
+                    dispatch!(c.method, E => E::base_samples(&c, &p.sw))
+                })
+                .sum()
+        }
+        with_plan!(self, p => of(p))
     }
 
     /// The work the last estimate made with `ws` did: samples per

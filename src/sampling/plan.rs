@@ -128,6 +128,29 @@ pub struct PlanT<T> {
     pub(crate) budget: Option<u64>,
 }
 
+impl<T> PlanT<T> {
+    /// The minimum samples of an interval of length `ds`: the controlling
+    /// medium's Min, or under `samples_length = L` (P6 of
+    /// docs/proposals.md) min(Min, max(1, ⌈Min·ds/L⌉)).
+    #[inline]
+    pub(crate) fn interval_min(&self, ds: f64) -> u32 {
+        let min = self.control.samples_min;
+        match self.sw.samples_length {
+            None => min,
+            Some(l) => {
+                let n = (min as f64 * ds / l).ceil();
+                if n >= min as f64 {
+                    min
+                } else if n >= 1.0 {
+                    n as u32
+                } else {
+                    1
+                }
+            }
+        }
+    }
+}
+
 /// Resolves the settings of every medium of `scene` under `cfg`.
 pub fn resolve_settings(scene: &Scene, cfg: &MethodConfig) -> Result<Vec<Resolved>, SetupError> {
     let defaults = cfg.profile.defaults(cfg.pov_version);

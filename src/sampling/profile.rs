@@ -99,6 +99,10 @@ impl ProfileId {
             aa_threshold_first_chain: false,
             ratio_weight: RatioWeight::PerSegment,
             stable_numerics: false,
+            method3_clamp: false,
+            method3_recompute: false,
+            samples_length: None,
+            method3_per_sample: false,
             shadowless_scatter: false,
             phase_mix: PhaseMix::Average,
             sky_depth: SKY_DEPTH_37,
@@ -366,6 +370,17 @@ pub struct Switches {
     pub aa_threshold_first_chain: bool,
     pub ratio_weight: RatioWeight,
     pub stable_numerics: bool,
+    /// Method 3's jittered samples clamped into their interval (P2 of
+    /// docs/proposals.md).
+    pub method3_clamp: bool,
+    /// Method 3's descent recomputes the un-jittered midpoint (P3).
+    pub method3_recompute: bool,
+    /// Minimum samples scaled with the interval's length: `Some(L)` gives
+    /// an interval of length ds min(Min, max(1, ⌈Min·ds/L⌉)) (P6).
+    pub samples_length: Option<f64>,
+    /// Method 3 attenuates every sample from the interval's start instead
+    /// of whole sub-intervals (P7).
+    pub method3_per_sample: bool,
     pub shadowless_scatter: bool,
     pub phase_mix: PhaseMix,
     pub sky_depth: f64,
@@ -417,6 +432,10 @@ pub const SWITCHES: &[SwitchInfo] = &[
     SwitchInfo { name: "aa_threshold_first_chain", kind: SwitchKind::Estimator, spec: "§2.1", values: "true | false", meaning: "3.6: the aa_threshold minimum is taken over the first media list only" },
     SwitchInfo { name: "ratio_weight", kind: SwitchKind::Estimator, spec: "§2.3", values: "per-segment | length", meaning: "ratio weight of a segment: ratio or 1-ratio whatever its length (POV-Ray), or times its length" },
     SwitchInfo { name: "stable_numerics", kind: SwitchKind::Estimator, spec: "docs/numerics.md", values: "true | false", meaning: "the harness's stable arithmetic instead of POV-Ray's: expm1 in method 3's (1-e^-t)/t, Welford's variance for the stop rule, compensated sums when combining intervals" },
+    SwitchInfo { name: "method3_clamp", kind: SwitchKind::Estimator, spec: "§5.1, docs/proposals.md P2", values: "true | false", meaning: "method 3's jittered end samples clamped to [0, 1] of their interval and midpoints to their sub-interval [a, b] (the same draws); POV-Ray lets them fall outside, past the container for the last interval" },
+    SwitchInfo { name: "method3_recompute", kind: SwitchKind::Estimator, spec: "§5.1, docs/proposals.md P3", values: "true | false", meaning: "when method 3 descends into a half, the colour and optical depth at the un-jittered midpoint are sampled (one more sample, no draw) and passed down in place of the jittered sample's; the tests at this level and the weights of an unrefined half keep the jittered sample" },
+    SwitchInfo { name: "samples_length", kind: SwitchKind::Estimator, spec: "§3.2, §5.1, docs/proposals.md P6", values: "off | length > 0", meaning: "geometric length scaling of the minimum samples: an interval of length ds takes min(Min, max(1, ceil(Min*ds/L))) minimum samples (method 3: K from that count); Max and the stop rule unchanged" },
+    SwitchInfo { name: "method3_per_sample", kind: SwitchKind::Estimator, spec: "§5.1, docs/proposals.md P7", values: "true | false", meaning: "method 3 attenuates each sample by exp(-(od_before*dd + (u-a)*(od_a+od_u)/2)), od_before the sub-intervals before and the trapezoid from the sub-interval start a, instead of whole sub-intervals by exp(-od_before*dd)*(1-e^-t)/t; v371 and shared only" },
     SwitchInfo { name: "shadowless_scatter", kind: SwitchKind::Physics, spec: "§2.2", values: "true | false", meaning: "shadowless lights scatter in media (without a shadow test); POV-Ray never lets them" },
     SwitchInfo { name: "phase_mix", kind: SwitchKind::Physics, spec: "§6.2", values: "average | per-list | weighted", meaning: "combined phase factor: sum over media divided by the number of media (3.7+), of media lists (3.6), or weighted by each medium's sigma_s" },
     SwitchInfo { name: "sky_depth", kind: SwitchKind::Physics, spec: "§2.1", values: "number > 0", meaning: "hit distance of a sky ray: 2e10 in 3.7+, 1e7 in 3.6" },
@@ -518,6 +537,18 @@ impl Switches {
                 }
             }
             "stable_numerics" => self.stable_numerics = b()?,
+            "method3_clamp" => self.method3_clamp = b()?,
+            "method3_recompute" => self.method3_recompute = b()?,
+            "samples_length" => {
+                self.samples_length = match value {
+                    "off" => None,
+                    v => match v.parse::<f64>() {
+                        Ok(l) if l.is_finite() && l > 0.0 => Some(l),
+                        _ => return Err(bad()),
+                    },
+                }
+            }
+            "method3_per_sample" => self.method3_per_sample = b()?,
             "shadowless_scatter" => self.shadowless_scatter = b()?,
             "phase_mix" => {
                 self.phase_mix = match value {
@@ -576,6 +607,13 @@ impl Switches {
                 RatioWeight::Length => "length".into(),
             },
             "stable_numerics" => self.stable_numerics.to_string(),
+            "method3_clamp" => self.method3_clamp.to_string(),
+            "method3_recompute" => self.method3_recompute.to_string(),
+            "samples_length" => match self.samples_length {
+                None => "off".into(),
+                Some(l) => format!("{l}"),
+            },
+            "method3_per_sample" => self.method3_per_sample.to_string(),
             "shadowless_scatter" => self.shadowless_scatter.to_string(),
             "phase_mix" => match self.phase_mix {
                 PhaseMix::Average => "average".into(),

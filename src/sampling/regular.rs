@@ -83,8 +83,8 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
     /// or 2), then the extra variance-driven samples.
     pub(crate) fn regular_view<E: ViewEstimator>(&mut self, ivs: &mut [IvState<T>]) {
         let plan = self.plan;
-        let min = plan.control.samples_min;
         for iv in ivs.iter_mut() {
+            let min = plan.interval_min(iv.ds);
             for j in 0..min {
                 let u = self.regular_position::<E>(j, min);
                 self.sample(Along::View, iv, u, false);
@@ -121,8 +121,8 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         ivs: &mut [IvState<T>],
     ) {
         let plan = self.plan;
-        let min = plan.control.samples_min;
         for iv in ivs.iter_mut() {
+            let min = plan.interval_min(iv.ds);
             for j in 0..min {
                 let u = self.regular_position::<E>(j, min);
                 self.sample(along, iv, u, false);

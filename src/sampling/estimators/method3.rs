@@ -92,35 +92,91 @@ impl ViewEstimator for Method3 {
 /// interval length.
 type Pair<T> = (Rgb<T>, Rgb<T>);
 
+/// A sample: its fraction u of the interval, source term C and optical
+/// depth od (both for the full interval length).
+#[derive(Clone, Copy)]
+struct Node<T> {
+    u: f64,
+    c: Rgb<T>,
+    od: Rgb<T>,
+}
+
+/// How the samples of one sub-interval enter its sums: as they are
+/// (POV-Ray), or under `method3_per_sample` (P7) each attenuated from the
+/// sub-interval's start sample by the trapezoid of optical depth,
+/// exp(−(u − u_a)·(od_a + od_u)/2).
+#[derive(Clone, Copy)]
+struct Att<T> {
+    on: bool,
+    u_a: f64,
+    od_a: Rgb<T>,
+}
+
+impl<T: Channel> Att<T> {
+    #[inline(always)]
+    fn weigh(&self, n: &Node<T>) -> Rgb<T> {
+        if !self.on {
+            return n.c;
+        }
+        let f = 0.5 * (n.u - self.u_a).max(0.0);
+        n.c * (-(self.od_a + n.od).scale(f)).exp()
+    }
+}
+
 impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
+    /// A sample at `u`, as a node.
+    #[inline(always)]
+    fn node(&mut self, along: Along, iv: &mut IvState<T>, u: f64) -> Node<T> {
+        let (c, od) = self.sample(along, iv, u, true);
+        Node { u, c, od }
+    }
+
+    /// A jittered position `centre + width·jitter·(r − 0.5)`, clamped to
+    /// [lo, hi] under `method3_clamp` (P2).
+    #[inline(always)]
+    fn jittered(&mut self, centre: f64, width: f64, lo: f64, hi: f64) -> f64 {
+        let jitter = self.plan.control.jitter;
+        let r = self.draw();
+        let u = centre + width * jitter * (r - 0.5);
+        if self.plan.sw.method3_clamp {
+            u.clamp(lo, hi)
+        } else {
+            u
+        }
+    }
+
     /// Samples one interval with method 3 and leaves te = Σ R_k (each
     /// attenuated), od = Σ ODR_k and samples = the sub-interval count, so
     /// that te/samples and od/samples are the interval's estimates.
     fn adaptive_interval(&mut self, along: Along, iv: &mut IvState<T>) {
         let plan = self.plan;
-        let min = plan.control.samples_min;
-        let jitter = plan.control.jitter;
+        let min = plan.interval_min(iv.ds);
         let variant = plan.sw.method3;
         let refine = min >= plan.sw.method3_adapt_min;
         let depth = plan.control.aa_level as i32 - 1;
+        let plain = Att {
+            on: false,
+            u_a: 0.0,
+            od_a: Rgb::ZERO,
+        };
         match variant {
             Method3Variant::V35 => {
                 let count = ((min as f64 / 2.0) as u32 + 1).max(2);
                 let dd = 1.0 / (count + 1) as f64;
                 let mut d0 = 0.0;
-                let r = self.draw();
-                let mut start = self.sample(along, iv, d0 + dd * jitter * (r - 0.5), true);
+                let u0 = self.jittered(d0, dd, 0.0, 1.0);
+                let mut start = self.node(along, iv, u0);
                 iv.te = Rgb::ZERO;
                 iv.od = Rgb::ZERO;
                 let n = 1.0 / count as f64;
                 d0 += dd;
                 for _ in 1..=count {
-                    let r = self.draw();
-                    let end = self.sample(along, iv, d0 + dd * jitter * (r - 0.5), true);
+                    let u1 = self.jittered(d0, dd, 0.0, 1.0);
+                    let end = self.node(along, iv, u1);
                     let (res, odr) = if refine {
-                        self.subdivide(along, iv, d0 - dd, d0, start, end, depth)
+                        self.subdivide(along, iv, d0 - dd, d0, start, end, depth, plain)
                     } else {
-                        trapezoid(start, end)
+                        trapezoid(start, end, plain)
                     };
                     iv.te += res * (-iv.od).scale(n).exp();
                     start = end;
@@ -132,15 +188,15 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             Method3Variant::V371 | Method3Variant::Shared => {
                 let shared = variant == Method3Variant::Shared;
                 let stable = plan.sw.stable_numerics;
+                let per_sample = plan.sw.method3_per_sample;
                 let count = min.div_ceil(2).max(1);
                 let dd = 1.0 / count as f64;
                 let u0 = if shared {
                     0.0
                 } else {
-                    let r = self.draw();
-                    dd * jitter * (r - 0.5)
+                    self.jittered(0.0, dd, 0.0, 1.0)
                 };
-                let mut start = self.sample(along, iv, u0, true);
+                let mut start = self.node(along, iv, u0);
                 iv.te = Rgb::ZERO;
                 iv.od = Rgb::ZERO;
                 let mut d0 = 0.0;
@@ -149,21 +205,27 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
                     let u1 = if shared {
                         d1
                     } else {
-                        let r = self.draw();
-                        d1 + dd * jitter * (r - 0.5)
+                        self.jittered(d1, dd, 0.0, 1.0)
                     };
-                    let end = self.sample(along, iv, u1, true);
+                    let end = self.node(along, iv, u1);
+                    let att = Att {
+                        on: per_sample,
+                        u_a: start.u,
+                        od_a: start.od,
+                    };
                     let (mut res, odr) = if !refine {
-                        trapezoid(start, end)
+                        trapezoid(start, end, att)
                     } else if shared {
-                        self.subdivide_shared(along, iv, d0, d1, start, end, depth)
+                        self.subdivide_shared(along, iv, d0, d1, start, end, depth, att)
                     } else {
-                        self.subdivide(along, iv, d0, d1, start, end, depth)
+                        self.subdivide(along, iv, d0, d1, start, end, depth, att)
                     };
                     res *= (-iv.od).scale(dd).exp();
+                    // Per-sample attenuation (P7) replaces the sub-interval's
+                    // self-attenuation factor.
                     for ch in 0..3 {
                         let tau = odr.0[ch].to_f64();
-                        if tau != 0.0 {
+                        if tau != 0.0 && !per_sample {
                             let x = -tau * dd;
                             // (1 − e^{−τ})/τ: POV-Ray forms 1 − exp, which
                             // cancels to 0 below τ ≈ 1e-16; expm1 does not.
@@ -187,7 +249,10 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
 
     /// POV-Ray's recursive midpoint refinement of [a, b] (fractions of the
     /// interval). Returns the sub-interval's mean source term and mean
-    /// optical depth (docs/povray-media.md §5.1, `REC`).
+    /// optical depth (docs/povray-media.md §5.1, `REC`). POV-Ray passes
+    /// the jittered midpoint's sample down as the value at the un-jittered
+    /// midpoint; under `method3_recompute` (P3) a half that descends gets
+    /// a sample taken at the un-jittered midpoint instead (no draw).
     #[allow(clippy::too_many_arguments)]
     fn subdivide(
         &mut self,
@@ -195,37 +260,53 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         iv: &mut IvState<T>,
         a: f64,
         b: f64,
-        ca: Pair<T>,
-        cb: Pair<T>,
+        na: Node<T>,
+        nb: Node<T>,
         depth: i32,
+        att: Att<T>,
     ) -> Pair<T> {
-        let jitter = self.plan.control.jitter;
         let threshold = self.plan.aa_threshold;
         let mid = 0.5 * (a + b);
-        let r = self.draw();
-        let cm = self.sample(along, iv, mid + jitter * (b - a) * (r - 0.5), true);
+        let um = self.jittered(mid, b - a, a, b);
+        let nm = self.node(along, iv, um);
+        let (ca, cm, cb) = (att.weigh(&na), att.weigh(&nm), att.weigh(&nb));
         if depth <= 0 {
             return (
-                (ca.0 + cm.0 + cb.0).div_scalar(3.0),
-                (ca.1 + cm.1 + cb.1).div_scalar(3.0),
+                (ca + cm + cb).div_scalar(3.0),
+                (na.od + nm.od + nb.od).div_scalar(3.0),
             );
         }
-        let (mut res, mut odr) = if ca.0.distance(cm.0) > threshold {
-            let (r2, o2) = self.subdivide(along, iv, a, mid, ca, cm, depth - 1);
+        let recompute = self.plan.sw.method3_recompute && um != mid;
+        let mut at_mid: Option<Node<T>> = None;
+        let (mut res, mut odr) = if na.c.distance(nm.c) > threshold {
+            let down = if recompute {
+                *at_mid.get_or_insert_with(|| self.node(along, iv, mid))
+            } else {
+                nm
+            };
+            let (r2, o2) = self.subdivide(along, iv, a, mid, na, down, depth - 1, att);
             (r2.div_scalar(2.0), o2.div_scalar(2.0))
         } else {
             (
-                ca.0.div_scalar(3.0) + cm.0.div_scalar(6.0),
-                ca.1.div_scalar(3.0) + cm.1.div_scalar(6.0),
+                ca.div_scalar(3.0) + cm.div_scalar(6.0),
+                na.od.div_scalar(3.0) + nm.od.div_scalar(6.0),
             )
         };
-        if cm.0.distance(cb.0) > threshold && !self.over_budget() {
-            let (r2, o2) = self.subdivide(along, iv, mid, b, cm, cb, depth - 1);
+        if nm.c.distance(nb.c) > threshold && !self.over_budget() {
+            let down = if recompute {
+                match at_mid {
+                    Some(n) => n,
+                    None => self.node(along, iv, mid),
+                }
+            } else {
+                nm
+            };
+            let (r2, o2) = self.subdivide(along, iv, mid, b, down, nb, depth - 1, att);
             res += r2.div_scalar(2.0);
             odr += o2.div_scalar(2.0);
         } else {
-            res += cm.0.div_scalar(6.0) + cb.0.div_scalar(3.0);
-            odr += cm.1.div_scalar(6.0) + cb.1.div_scalar(3.0);
+            res += cm.div_scalar(6.0) + cb.div_scalar(3.0);
+            odr += nm.od.div_scalar(6.0) + nb.od.div_scalar(3.0);
         }
         (res, odr)
     }
@@ -240,9 +321,10 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         iv: &mut IvState<T>,
         a: f64,
         b: f64,
-        ca: Pair<T>,
-        cb: Pair<T>,
+        na: Node<T>,
+        nb: Node<T>,
         depth: i32,
+        att: Att<T>,
     ) -> Pair<T> {
         let jitter = self.plan.control.jitter.clamp(0.0, 1.0);
         let threshold = self.plan.aa_threshold;
@@ -252,18 +334,18 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         } else {
             0.5 * (a + b)
         };
-        let cm = self.sample(along, iv, m, true);
+        let nm = self.node(along, iv, m);
         let wl = (m - a) / (b - a);
         let wr = (b - m) / (b - a);
-        let left = if depth > 0 && ca.0.distance(cm.0) > threshold && !self.over_budget() {
-            self.subdivide_shared(along, iv, a, m, ca, cm, depth - 1)
+        let left = if depth > 0 && na.c.distance(nm.c) > threshold && !self.over_budget() {
+            self.subdivide_shared(along, iv, a, m, na, nm, depth - 1, att)
         } else {
-            trapezoid(ca, cm)
+            trapezoid(na, nm, att)
         };
-        let right = if depth > 0 && cm.0.distance(cb.0) > threshold && !self.over_budget() {
-            self.subdivide_shared(along, iv, m, b, cm, cb, depth - 1)
+        let right = if depth > 0 && nm.c.distance(nb.c) > threshold && !self.over_budget() {
+            self.subdivide_shared(along, iv, m, b, nm, nb, depth - 1, att)
         } else {
-            trapezoid(cm, cb)
+            trapezoid(nm, nb, att)
         };
         (
             left.0.scale(wl) + right.0.scale(wr),
@@ -273,6 +355,9 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
 }
 
 /// The mean of two end samples.
-fn trapezoid<T: Channel>(a: Pair<T>, b: Pair<T>) -> Pair<T> {
-    ((a.0 + b.0).div_scalar(2.0), (a.1 + b.1).div_scalar(2.0))
+fn trapezoid<T: Channel>(a: Node<T>, b: Node<T>, att: Att<T>) -> Pair<T> {
+    (
+        (att.weigh(&a) + att.weigh(&b)).div_scalar(2.0),
+        (a.od + b.od).div_scalar(2.0),
+    )
 }
