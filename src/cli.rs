@@ -24,7 +24,7 @@ pub struct Cli {
 pub enum Command {
     /// Run experiments and write CSV tables, charts and a report.
     #[command(
-        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1\n  mediabench run --baseline results/baseline/nightly-quick --out results/candidate"
+        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run my-scene.toml        # methods 1, 2 and 3 on my own scene\n  mediabench run absemit spot8 --methods 1,3 --set intervals=5 --profile pov-3.7.0\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1\n  mediabench run --baseline results/baseline/nightly-quick --out results/candidate"
     )]
     Run(RunArgs),
     /// Compare a candidate results directory with a baseline: which cells
@@ -204,8 +204,12 @@ pub struct ReportArgs {
 
 #[derive(Args, Debug)]
 pub struct RunArgs {
-    /// Experiment files; the embedded nightly-quick experiment if none.
-    pub experiments: Vec<PathBuf>,
+    /// Experiments (files or embedded names) or scenes (scene files or
+    /// catalogue names); the embedded nightly-quick experiment if none.
+    /// Scenes run once, under the default configurations (methods 1, 2
+    /// and 3 at the profile's defaults and the nightly's common settings).
+    #[arg(value_name = "EXPERIMENT|SCENE")]
+    pub experiments: Vec<String>,
     /// Worker threads (default: all cores).
     #[arg(long)]
     pub threads: Option<usize>,
@@ -221,6 +225,22 @@ pub struct RunArgs {
     /// Only scenes with one of these tags (comma-separated).
     #[arg(long, value_delimiter = ',')]
     pub tags: Vec<String>,
+    /// One-off runs: only these methods (comma-separated, e.g. 1,3).
+    #[arg(long, value_delimiter = ',', value_name = "N,...")]
+    pub methods: Vec<String>,
+    /// One-off runs: a sampling keyword set in every configuration, as in
+    /// POV-Ray (intervals, samples, jitter, aa_level, aa_threshold, ratio,
+    /// confidence, variance). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// One-off runs: a switch override NAME=VALUE in every configuration
+    /// (see `mediabench list switches`). Repeatable.
+    #[arg(long = "switch", value_name = "NAME=VALUE")]
+    pub switch: Vec<String>,
+    /// One-off runs: the scenes' POV-Ray #version: 3.1, 3.5, 3.7, ... or
+    /// none (the default).
+    #[arg(long = "pov-version", value_name = "V")]
+    pub pov_version: Option<String>,
     /// Substitute this profile in every configuration: labels name it
     /// (`BASE@PROFILE`), and configurations that coincide under it run once.
     #[arg(long)]

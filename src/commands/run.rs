@@ -5,25 +5,63 @@ use anyhow::{Context, Result};
 use mediabench::compare::Options;
 use mediabench::driver::{self, DriverOptions, ReferenceTruths};
 use mediabench::error::BadInput;
+use mediabench::experiment::oneoff::{self, Shape, Target};
 use mediabench::experiment::{self, Experiment, Overrides, Shard};
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
-/// The experiments named on the command line, or the embedded default.
-fn experiments(a: &RunArgs) -> Result<Vec<Experiment>> {
+/// The experiments named on the command line, or the embedded default;
+/// scenes named on it become one one-off experiment
+/// ([`experiment::oneoff`]) shaped by `shape`.
+fn experiments(a: &RunArgs, shape: &Shape) -> Result<Vec<Experiment>> {
     if a.experiments.is_empty() {
+        if !shape.is_empty() {
+            return Err(BadInput(
+                "--methods, --set, --switch and --pov-version shape a one-off run: name its scenes (mediabench run SCENE... --set KEY=VALUE)".into(),
+            )
+            .into());
+        }
         return Ok(vec![
             experiment::load_embedded("nightly-quick").expect("embedded")?
         ]);
     }
-    a.experiments
-        .iter()
-        .map(|p| Ok(experiment::resolve(&p.to_string_lossy())?))
-        .collect()
+    let (mut exps, mut scenes) = (Vec::new(), Vec::new());
+    for arg in &a.experiments {
+        match oneoff::classify(arg)? {
+            Target::Experiment(e) => exps.push(*e),
+            Target::Scene(s) => scenes.push(*s),
+        }
+    }
+    if scenes.is_empty() {
+        if !shape.is_empty() {
+            return Err(BadInput(format!(
+                "--methods, --set, --switch and --pov-version shape a one-off run's configurations (mediabench run SCENE...); experiment {}'s configurations are in its file",
+                exps[0].name
+            ))
+            .into());
+        }
+        return Ok(exps);
+    }
+    if !exps.is_empty() {
+        return Err(BadInput(format!(
+            "give experiments or scenes, not both: {} is an experiment, {} a scene (a one-off run)",
+            exps[0].name, scenes[0].name
+        ))
+        .into());
+    }
+    Ok(vec![
+        oneoff::experiment(scenes, &a.experiments, shape).map_err(BadInput)?
+    ])
 }
 
 pub fn run(a: RunArgs) -> Result<u8> {
-    let mut exps = experiments(&a)?;
+    let shape = Shape {
+        methods: oneoff::parse_methods(&a.methods).map_err(BadInput)?,
+        pov_version: a.pov_version.clone(),
+        set: a.set.clone(),
+        switches: a.switch.clone(),
+    };
+    let mut exps = experiments(&a, &shape)?;
     if a.out.is_some() && exps.len() > 1 {
         return Err(
             BadInput("--out takes one experiment; give one experiment or no --out".into()).into(),
@@ -66,9 +104,19 @@ pub fn run(a: RunArgs) -> Result<u8> {
         trials: a.trials,
         scenes: a.scenes.clone(),
         tags: a.tags.clone(),
+        shape,
     };
     for e in &mut exps {
-        overrides.apply(e).map_err(BadInput)?;
+        overrides.apply(e).map_err(|m| {
+            if m.starts_with("--scenes:") {
+                BadInput(format!(
+                    "{m}\n  (--scenes filters an experiment's selection; to run a scene under the default configurations, name it: mediabench run {})",
+                    a.scenes.join(" ")
+                ))
+            } else {
+                BadInput(m)
+            }
+        })?;
     }
     let truths = ReferenceTruths::new(PathBuf::from("results/.cache/references"));
     for e in &exps {

@@ -2,6 +2,7 @@
 //!
 //! experiment spec → plan (cells, seeds) → trials → per-cell accumulators.
 
+pub mod oneoff;
 pub mod overrides;
 pub mod plan;
 pub mod runner;

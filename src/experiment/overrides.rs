@@ -1,6 +1,7 @@
 //! Command-line overrides of an experiment (`--profile`, `--seed`,
-//! `--trials`, `--scenes`, `--tags`) and the one rule that decides where
-//! a run writes when `--out` is absent.
+//! `--trials`, `--scenes`, `--tags`; for a one-off run also the options
+//! that shape its configurations, [`Shape`]) and the one rule that
+//! decides where a run writes when `--out` is absent.
 //!
 //! Overrides are part of a result's identity: they are applied here, in
 //! one place, recorded in manifest.json (`overrides`) and printed at the
@@ -9,6 +10,7 @@
 //! never replaces the results of the experiment as written
 //! (docs/experiment-format.md, "Where a run writes").
 
+pub use super::oneoff::Shape;
 use super::{Experiment, Shard};
 use crate::sampling::ProfileId;
 use std::collections::BTreeMap;
@@ -22,6 +24,9 @@ pub struct Overrides {
     pub trials: Option<usize>,
     pub scenes: Vec<String>,
     pub tags: Vec<String>,
+    /// A one-off run's `--pov-version`, `--methods`, `--set` and
+    /// `--switch` (applied by [`super::oneoff::experiment`]).
+    pub shape: Shape,
 }
 
 /// The longest results-directory name made from overrides; past it the
@@ -35,7 +40,8 @@ impl Overrides {
     }
 
     /// The overrides as (flag without dashes, value) pairs, in the fixed
-    /// order profile, seed, trials, scenes, tags.
+    /// order profile, seed, trials, scenes, tags, then a one-off run's
+    /// pov-version, methods, set, switch ([`Shape::pairs`]).
     pub fn pairs(&self) -> Vec<(&'static str, String)> {
         let mut v = Vec::new();
         if let Some(p) = self.profile {
@@ -53,15 +59,24 @@ impl Overrides {
         if !self.tags.is_empty() {
             v.push(("tags", self.tags.join(",")));
         }
+        v.extend(self.shape.pairs());
         v
     }
 
-    /// The overrides as manifest.json records them: flag → value.
+    /// The overrides as manifest.json records them: flag → value (the
+    /// values of a repeated flag, `--set` or `--switch`, joined by a
+    /// space in command-line order).
     pub fn to_map(&self) -> BTreeMap<String, String> {
-        self.pairs()
-            .into_iter()
-            .map(|(k, v)| (format!("--{k}"), v))
-            .collect()
+        let mut m: BTreeMap<String, String> = BTreeMap::new();
+        for (k, v) in self.pairs() {
+            m.entry(format!("--{k}"))
+                .and_modify(|x| {
+                    x.push(' ');
+                    x.push_str(&v);
+                })
+                .or_insert(v);
+        }
+        m
     }
 
     /// Applies the overrides to `e`. Configurations that coincide under a

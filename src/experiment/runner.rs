@@ -75,7 +75,8 @@ pub trait TrialSink: Sync {
 #[derive(Clone, Copy, Debug)]
 pub struct RunOptions {
     pub threads: usize,
-    /// Show a progress bar (only on a terminal).
+    /// Show a progress bar (only on a terminal, when the binary enabled
+    /// bars: [`crate::progress`]).
     pub progress: bool,
 }
 
@@ -312,15 +313,8 @@ pub fn run_in(
     use rayon::prelude::*;
     let total_trials = plan.cells.iter().filter(|c| c.plan().is_some()).count() as u64
         * plan.experiment.trials as u64;
-    let bar = if opts.progress && std::io::IsTerminal::is_terminal(&std::io::stderr()) {
-        let b = indicatif::ProgressBar::new(total_trials);
-        b.set_style(
-            indicatif::ProgressStyle::with_template(
-                "{elapsed_precise} [{bar:40}] {pos}/{len} trials {msg}",
-            )
-            .unwrap_or_else(|_| indicatif::ProgressStyle::default_bar()),
-        );
-        b
+    let bar = if opts.progress {
+        crate::progress::bar("trials", total_trials, "trials")
     } else {
         indicatif::ProgressBar::hidden()
     };

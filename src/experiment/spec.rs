@@ -259,7 +259,7 @@ pub struct ConfigEntry {
 
 impl ConfigEntry {
     /// A configuration with base label `base`, labelled from its profile.
-    fn new(
+    pub(crate) fn new(
         base: String,
         method: MethodConfig,
         sweep: Option<SweepPoint>,

@@ -49,6 +49,10 @@ pub struct Manifest {
     /// it ran, not what.
     #[serde(default)]
     pub run_options: BTreeMap<String, String>,
+    /// The configurations that ran, in the experiment's order (after the
+    /// overrides; a one-off run's generated ones); absent for studies.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub configs: Vec<ConfigRecord>,
     pub master_seed: u64,
     pub trials_per_cell: usize,
     pub batches_per_cell: usize,
@@ -68,6 +72,39 @@ pub struct Manifest {
     /// runs them (`experiment::warnings`); absent when there are none.
     #[serde(default, skip_serializing_if = "Vec::is_empty")]
     pub warnings: Vec<String>,
+}
+
+/// One configuration as the manifest records it.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct ConfigRecord {
+    /// The cell label's configuration part, `BASE@PROFILE`.
+    pub label: String,
+    pub profile: String,
+    /// The scenes' `#version` (`none` when undeclared).
+    pub pov_version: String,
+    /// The keywords it sets, as summary.csv's `settings` writes them.
+    pub settings: String,
+    /// Its switch overrides, name → value.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub switches: BTreeMap<String, String>,
+    /// The scenes it is restricted to, when it is.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub scenes: Option<Vec<String>>,
+}
+
+/// The configurations of `e`, as the manifest records them.
+pub fn configs(e: &crate::experiment::Experiment) -> Vec<ConfigRecord> {
+    e.configs
+        .iter()
+        .map(|c| ConfigRecord {
+            label: c.label.clone(),
+            profile: c.method.profile.name().to_string(),
+            pov_version: c.method.pov_version.to_string(),
+            settings: super::tables::settings_text(&c.method.settings),
+            switches: c.method.switches.clone(),
+            scenes: c.scenes.clone(),
+        })
+        .collect()
 }
 
 /// Seconds since the Unix epoch.

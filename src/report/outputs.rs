@@ -307,7 +307,7 @@ pub const COMPARE_MD: OutputFile = OutputFile {
 pub const MANIFEST: OutputFile = OutputFile {
     name: "manifest.json",
     columns: &[],
-    what: "what produced the directory: the mediabench version; the build (git commit and dirty flag embedded at compile time, \"unknown\" outside a git checkout, rustc's version, the build id); the experiment's source and hash, the plan hash; every command-line override (`overrides`) and the other options given (`run_options`); master seed, trials and batches per cell, cells, shard, thread count, host, start and end times, wall time, the time of each phase and the peak resident set size",
+    what: "what produced the directory: the mediabench version; the build (git commit and dirty flag embedded at compile time, \"unknown\" outside a git checkout, rustc's version, the build id); the experiment's source and hash, the plan hash; every command-line override (`overrides`) and the other options given (`run_options`); the configurations that ran (`configs`: label, profile, `#version`, settings, switch overrides; a one-off run's generated ones); master seed, trials and batches per cell, cells, shard, thread count, host, start and end times, wall time, the time of each phase and the peak resident set size",
     rows: Rows::Document,
     written: When::Always,
     merge: Merge::Rebuilt,
