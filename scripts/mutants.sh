@@ -210,17 +210,18 @@ while IFS= read -r name; do
     fi
     file=${name%%:*}
     module=$(module_of "$file")
-    # Test targets that do not exist yet are left out.
+    # The targets go to the build and the test run alike (--cargo-arg),
+    # so that only they are built; ones that do not exist are left out.
     targets=()
     read -ra wanted <<< "$(tests_of "$module")"
     i=0
     while [ $i -lt ${#wanted[@]} ]; do
         if [ "${wanted[$i]}" = --test ]; then
             t=${wanted[$((i + 1))]}
-            [ -f "tests/$t.rs" ] && targets+=(--test "$t")
+            [ -f "tests/$t.rs" ] && targets+=("--cargo-arg=--test=$t")
             i=$((i + 2))
         else
-            targets+=("${wanted[$i]}")
+            targets+=("--cargo-arg=${wanted[$i]}")
             i=$((i + 1))
         fi
     done
@@ -230,7 +231,7 @@ while IFS= read -r name; do
     set +e
     cargo mutants --in-place --baseline=skip --profile mutants --no-shuffle \
         --timeout "$TIMEOUT" --build-timeout "$TIMEOUT" \
-        --file "$file" --re "$re" --output "$OUT/m" -- "${targets[@]}" \
+        --file "$file" --re "$re" --output "$OUT/m" "${targets[@]}" \
         > "$OUT/last.log" 2>&1
     set -e
     t1=$(date +%s)
