@@ -7,10 +7,13 @@
 # A full cargo-mutants run over these files is well over a thousand mutants,
 # each a rebuild and a test run; this script measures a random sample
 # instead. It exports HEAD into a scratch tree with its own target dir,
-# lists every mutant of the files below, shuffles the list with a fixed
-# seed and runs the mutants in that order, one `cargo mutants --in-place`
-# per mutant with the tests of the mutant's module only, until the sample
-# is done or the time budget is spent. A prefix of a random permutation is
+# lists every mutant of the files below (`cargo mutants --list --json
+# --diff`), shuffles the list with a fixed seed and runs the mutants in that
+# order: it applies a mutant's diff, builds and runs the tests of the
+# mutant's module only (`cargo test --profile mutants`, under a timeout)
+# and restores the file, until the sample is done or the time budget is
+# spent. (It applies the diffs itself because cargo-mutants 27.1's --re
+# does not filter its "delete field" mutants.) A prefix of a random permutation is
 # a simple random sample, so stopping at the budget keeps the sample
 # unbiased; the score's interval is Clopper–Pearson's.
 #
@@ -112,7 +115,7 @@ def clopper_pearson(k, n, conf=0.90):
     return lower, upper
 
 # Killed: caught by a failing test, or the test run timed out. Unviable
-# mutants (they do not build) are not in the score.
+# mutants (they do not build) and build timeouts are not in the score.
 groups = {}
 for module, outcome, secs, name in rows.values():
     groups.setdefault(module, []).append(outcome)
@@ -122,7 +125,7 @@ for module in sorted(groups) + ["all"]:
     out = groups_all if module == "all" else groups[module]
     k = sum(o in ("caught", "timeout") for o in out)
     n = sum(o in ("caught", "timeout", "missed") for o in out)
-    u = sum(o == "unviable" for o in out)
+    u = sum(o in ("unviable", "build-timeout") for o in out)
     if n:
         lo, hi = clopper_pearson(k, n)
         print(f"{module:<14}{k:>8}{n:>8}{u:>10}{k / n:>8.1%}   [{lo:.1%}, {hi:.1%}]")
@@ -149,7 +152,7 @@ if [ -n "$(git status --porcelain --untracked-files=no)" ]; then
 fi
 mkdir -p "$SCRATCH"
 OUT=$SCRATCH/run
-mkdir -p "$OUT"
+mkdir -p "$OUT/logs"
 # The scratch tree is HEAD exactly, its target dir kept between runs so
 # that builds stay incremental: only files whose content changed are
 # replaced (keeping the others' times), and files HEAD lacks are removed.
@@ -179,15 +182,21 @@ export CARGO_TARGET_DIR=$SCRATCH/target
 
 file_args=()
 for f in "${FILES[@]}"; do file_args+=(--file "$f"); done
-cargo mutants --list "${file_args[@]}" > "$OUT/all.txt"
-python3 - "$SEED" "$OUT/all.txt" > "$OUT/order.txt" <<'EOF'
-import random, sys
-seed, path = int(sys.argv[1]), sys.argv[2]
-names = sorted(l.rstrip("\n") for l in open(path) if l.strip())
-random.Random(seed).shuffle(names)
-print("\n".join(names))
+cargo mutants --list --json --diff "${file_args[@]}" > "$OUT/all.json"
+# The order: names sorted, then shuffled with the seed; each mutant's diff
+# is kept as diffs/POSITION.diff.
+rm -rf "$OUT/diffs"
+mkdir -p "$OUT/diffs"
+python3 - "$SEED" "$OUT/all.json" "$OUT/diffs" > "$OUT/order.txt" <<'EOF'
+import json, random, sys
+seed, path, diffs = int(sys.argv[1]), sys.argv[2], sys.argv[3]
+mutants = sorted(json.load(open(path)), key=lambda m: m["name"])
+random.Random(seed).shuffle(mutants)
+for i, m in enumerate(mutants, 1):
+    open(f"{diffs}/{i}.diff", "w").write(m["diff"])
+    print(m["name"])
 EOF
-TOTAL=$(wc -l < "$OUT/all.txt")
+TOTAL=$(wc -l < "$OUT/order.txt")
 {
     echo "commit $COMMIT"
     echo "mutants listed $TOTAL; seed $SEED; sample $SAMPLE; budget $BUDGET min; timeout $TIMEOUT s"
@@ -210,40 +219,50 @@ while IFS= read -r name; do
     fi
     file=${name%%:*}
     module=$(module_of "$file")
-    # The targets go to the build and the test run alike (--cargo-arg),
-    # so that only they are built; ones that do not exist are left out.
+    # Only these targets are built; ones that do not exist are left out.
     targets=()
     read -ra wanted <<< "$(tests_of "$module")"
     i=0
     while [ $i -lt ${#wanted[@]} ]; do
         if [ "${wanted[$i]}" = --test ]; then
             t=${wanted[$((i + 1))]}
-            [ -f "tests/$t.rs" ] && targets+=("--cargo-arg=--test=$t")
+            [ -f "tests/$t.rs" ] && targets+=(--test "$t")
             i=$((i + 2))
         else
-            targets+=("--cargo-arg=${wanted[$i]}")
+            targets+=("${wanted[$i]}")
             i=$((i + 1))
         fi
     done
-    re=$(python3 -c 'import re, sys; print("^" + re.escape(sys.argv[1]) + "$")' "$name")
+    # Apply the mutant's diff, build the module's tests, run them, and put
+    # the file back (touched, so that the next build sees it).
     t0=$(date +%s)
-    rm -rf "$OUT/m"
-    set +e
-    cargo mutants --in-place --baseline=skip --profile mutants --no-shuffle \
-        --timeout "$TIMEOUT" --build-timeout "$TIMEOUT" \
-        --file "$file" --re "$re" --output "$OUT/m" "${targets[@]}" \
-        > "$OUT/last.log" 2>&1
-    set -e
-    t1=$(date +%s)
-    outcome=none
-    for o in caught missed timeout unviable; do
-        if [ -s "$OUT/m/mutants.out/$o.txt" ]; then outcome=$o; fi
-    done
-    if [ "$outcome" = none ]; then
-        echo "#$pos: no outcome, see $OUT/last.log" >&2
-        cp "$OUT/last.log" "$OUT/failed-$pos.log"
+    cp "$file" "$OUT/original.rs"
+    if ! patch -s "$file" < "$OUT/diffs/$pos.diff" > "$OUT/last.log" 2>&1; then
+        cp "$OUT/original.rs" "$file"
+        touch "$file"
+        echo "#$pos: the diff does not apply, see $OUT/last.log" >&2
         continue
     fi
+    set +e
+    timeout "$TIMEOUT" cargo test --profile mutants --no-run "${targets[@]}" >> "$OUT/last.log" 2>&1
+    rc=$?
+    if [ $rc -eq 124 ]; then
+        outcome=build-timeout
+    elif [ $rc -ne 0 ]; then
+        outcome=unviable
+    else
+        timeout "$TIMEOUT" cargo test --profile mutants "${targets[@]}" >> "$OUT/last.log" 2>&1
+        rc=$?
+        if [ $rc -eq 0 ]; then outcome=missed
+        elif [ $rc -eq 124 ]; then outcome=timeout
+        else outcome=caught
+        fi
+    fi
+    set -e
+    cp "$OUT/original.rs" "$file"
+    touch "$file"
+    t1=$(date +%s)
+    cp "$OUT/last.log" "$OUT/logs/$pos.log"
     printf '%s\t%s\t%s\t%s\t%s\n' "$pos" "$module" "$outcome" "$((t1 - t0))" "$name" >> "$OUT/results.tsv"
     echo "#$pos $module $outcome $((t1 - t0))s $name"
 done < "$OUT/order.txt"
