@@ -42,7 +42,8 @@ pub const EMBEDDED: &[Embedded] = embedded![
     "error-vs-time",
     "stiff",
     "stoprule",
-    "canonical"
+    "canonical",
+    "modern"
 ];
 
 /// Scene files the embedded experiments name (`[scenes] files`), embedded

@@ -101,7 +101,7 @@ pub const SUMMARY: &[Column] = &[
         "method",
         Always,
         "",
-        "sampling method 1, 2 or 3; empty when rejected",
+        "sampling method: 1, 2 or 3 (POV-Ray's), 4 to 8 (the whole-ray estimators of docs/radiance.md); empty when rejected",
     ),
     col(
         "status",

@@ -129,7 +129,7 @@ pub struct Cell {
     pub profile: String,
     /// The scene's `#version`, as written (`none` when absent).
     pub pov_version: String,
-    /// Method 1, 2 or 3; none when rejected.
+    /// The method value (1 to 8); none when rejected.
     pub method: Option<u8>,
     /// ok, rejected, …
     pub status: Status,
@@ -659,8 +659,16 @@ fn load_summary(path: &Path) -> Result<(Vec<Cell>, bool), BadInput> {
             s => Some(
                 s.parse::<u8>()
                     .ok()
-                    .filter(|m| (1..=3).contains(m))
-                    .ok_or_else(|| r.err("method", &format!("`{s}` is not 1, 2 or 3")))?,
+                    .filter(|&m| crate::sampling::Method::from_number(m as i64).is_some())
+                    .ok_or_else(|| {
+                        r.err(
+                            "method",
+                            &format!(
+                                "`{s}` is not a method value (1 to {})",
+                                crate::sampling::Method::ALL.len()
+                            ),
+                        )
+                    })?,
             ),
         };
         cells.push(Cell {

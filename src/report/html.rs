@@ -534,6 +534,18 @@ pub fn page(r: &Results, h: &Headline, charts: &[Chart], notes: &[String]) -> St
     if let Some(v) = &h.stability {
         verdicts(&mut out, v);
     }
+    let switch = super::switching::switching(r);
+    if !switch.is_empty() {
+        out.push_str("<h2 id=\"switching\">Would a renderer gain by switching?</h2>\n<ul>\n");
+        for g in &switch {
+            let _ = writeln!(
+                out,
+                "<li>{}.</li>",
+                esc(&super::switching::sentence(g).replace('`', ""))
+            );
+        }
+        out.push_str("</ul>\n<p>Frontiers and every estimator's ratio: report.md.</p>\n");
+    }
     if let Some(cmp) = &h.comparison {
         comparison(&mut out, cmp);
     }

@@ -573,6 +573,7 @@ pub fn markdown(r: &Results, h: &Headline) -> String {
             );
         }
     }
+    out.push_str(&super::switching::markdown(r));
     if let Some(c) = &h.comparison {
         comparison(&mut out, c);
     }

@@ -21,4 +21,5 @@ pub mod number;
 pub mod outputs;
 pub mod page;
 pub mod stability;
+pub mod switching;
 pub mod tables;
