@@ -89,6 +89,63 @@ pub enum Command {
         after_help = "Examples:\n  mediabench report results/nightly-quick\n  mediabench report results/baseline/nightly-quick\n\nReads summary.csv, timing.csv, references.csv, trial-errors.csv and manifest.json (and\ncoverage.csv, stoprule.csv and compare.csv when present); writes the charts (NAME.svg,\nNAME.png), report.html and report.md into the same directory. `mediabench run` does this at the end of every run."
     )]
     Report(ReportArgs),
+    /// Write a scene as a POV-Ray scene file whose every pixel traces the scene's ray.
+    #[command(
+        after_help = "Examples:\n  mediabench export grad --pov grad.pov --set method=1 --set samples=4,4\n  mediabench export my-scene.toml --pov out.pov --pov-version 3.5\n\nRender it as docs/oracle.md §2 does: povray +Iout.pov +Oout.png +FN16 +W64 +H64 +BS64 -A -D +WT1 +V\nFile_Gamma=1.0. A scene POV-Ray cannot express (value noise, inverse-square lights) is\nrefused with the reason (exit 2); nothing is written then."
+    )]
+    Export(ExportArgs),
+    /// Render scenes with a POV-Ray binary and compare each render with the model's replay.
+    #[command(
+        after_help = "Examples:\n  mediabench verify --out results/verify\n  mediabench verify grad spot8 --methods 3 --engine povray=/opt/pov/bin/povray --out v\n\nEvery scene (default: the whole catalogue) × method is exported, rendered at the largest\nsize whose draws fit POV-Ray's 32768-entry table, and replayed under the profile (default\npov-3.7.0). Writes verify.csv and verify.html (reference / new / diff images of differing\ncells) into --out. Exit 0 when every renderable cell is bit-exact, 1 otherwise."
+    )]
+    Verify(VerifyArgs),
+}
+
+/// `mediabench export SCENE --pov OUT.pov`.
+#[derive(Args, Debug)]
+pub struct ExportArgs {
+    /// A catalogue scene name or a scene file.
+    pub scene: String,
+    /// The .pov file to write.
+    #[arg(long)]
+    pub pov: PathBuf,
+    /// A sampling keyword, as in POV-Ray (see `run --set`). Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// The `#version` to write: 3.1, 3.5, 3.7, ... or none.
+    #[arg(long = "pov-version", default_value = "3.7")]
+    pub pov_version: String,
+    /// The orthographic camera's width and height.
+    #[arg(long = "camera-size", value_name = "SIZE", default_value_t = 1e-9)]
+    pub camera_size: f64,
+}
+
+/// `mediabench verify [SCENE...]`.
+#[derive(Args, Debug)]
+pub struct VerifyArgs {
+    /// Catalogue scene names or scene files (default: the whole catalogue).
+    pub scenes: Vec<String>,
+    /// The methods to verify, comma-separated.
+    #[arg(long, default_value = "1,2,3")]
+    pub methods: String,
+    /// The engine: povray or povray=/path/to/binary.
+    #[arg(long, default_value = "povray")]
+    pub engine: String,
+    /// The model's profile to replay with.
+    #[arg(long, default_value = "pov-3.7.0")]
+    pub profile: String,
+    /// The scene's POV-Ray #version.
+    #[arg(long = "pov-version", default_value = "3.7")]
+    pub pov_version: String,
+    /// Further sampling keywords for every cell. Repeatable.
+    #[arg(long = "set", value_name = "KEY=VALUE")]
+    pub set: Vec<String>,
+    /// The exported camera's width.
+    #[arg(long = "camera-size", value_name = "SIZE", default_value_t = 1e-9)]
+    pub camera_size: f64,
+    /// Where to write verify.csv, verify.html and the cells' files.
+    #[arg(long)]
+    pub out: PathBuf,
 }
 
 /// `mediabench compare BASE_DIR CAND_DIR`.

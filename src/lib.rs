@@ -10,6 +10,7 @@ pub mod color;
 pub mod compare;
 pub mod coverage;
 pub mod driver;
+pub mod engine;
 pub mod error;
 pub mod experiment;
 pub mod fsutil;

@@ -21,7 +21,7 @@ const LAYERS: &[&[&str]] = &[
     &["coverage", "canonical"],
     &["experiment"],
     &["report", "replay", "bench"],
-    &["compare", "merge"],
+    &["compare", "merge", "engine"],
     &["driver"],
 ];
 

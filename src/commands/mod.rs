@@ -3,12 +3,14 @@
 mod bench;
 mod compare;
 mod defaults;
+mod export;
 mod list;
 mod reference;
 mod replay;
 mod report;
 mod run;
 mod show;
+mod verify;
 
 use crate::cli::{Command, MethodArgs};
 use anyhow::Result;
@@ -26,6 +28,8 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
         Command::Show(a) => show::run(a),
         Command::Reference(a) => reference::run(a),
         Command::Report(a) => report::run(a),
+        Command::Export(a) => export::run(a),
+        Command::Verify(a) => verify::run(a),
         Command::Bench { blocks, rays } => bench::run(blocks.max(1), rays.max(1)),
         Command::Merge { dirs, out } => {
             let m = mediabench::merge::merge(&dirs, &out).map_err(|e| match e {
