@@ -1,0 +1,118 @@
+//! `mediabench verify` against the installed POV-Ray, and the gate on a
+//! renderer change (docs/engine.md §3, §4).
+//!
+//! Skips, with a notice on stderr, when `povray` is not on PATH.
+mod common;
+
+use mediabench::engine::find_binary;
+use std::collections::BTreeSet;
+use std::io::Write;
+use std::path::Path;
+
+fn povray(test: &str) -> Option<std::path::PathBuf> {
+    let found = find_binary("povray");
+    if found.is_none() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED {test}: `povray` is not on PATH (apt-get install -y povray)"
+        );
+    }
+    found
+}
+
+/// verify.csv as (scene, method) → status.
+fn statuses(dir: &Path) -> Vec<(String, String, String)> {
+    let text = std::fs::read_to_string(dir.join("verify.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    rdr.records()
+        .map(|r| {
+            let r = r.unwrap();
+            (r[0].to_string(), r[1].to_string(), r[2].to_string())
+        })
+        .collect()
+}
+
+const SCENES: &[&str] = &["emit", "absemit", "grad", "spot1soft"];
+
+#[test]
+fn the_installed_binary_matches_the_model_and_a_changed_renderer_is_flagged() {
+    let Some(bin) =
+        povray("the_installed_binary_matches_the_model_and_a_changed_renderer_is_flagged")
+    else {
+        return;
+    };
+    let dir = common::scratch("engine-verify", "gate");
+    std::fs::create_dir_all(&dir).unwrap();
+    // Stock: every cell bit-exact, exit 0.
+    let stock = dir.join("stock");
+    let mut args: Vec<&str> = vec!["verify"];
+    args.extend(SCENES);
+    let s = stock.display().to_string();
+    args.extend(["--out", &s]);
+    let out = common::mediabench(&args, &dir);
+    let st = statuses(&stock);
+    assert_eq!(st.len(), SCENES.len() * 3);
+    assert!(
+        st.iter().all(|(_, _, s)| s == "bit-exact"),
+        "{st:?}\n{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    assert_eq!(out.status.code(), Some(0));
+
+    // A changed renderer: the same binary behind a wrapper that turns
+    // `method 1` into `method 2` in the scene it is given.
+    let wrapper = dir.join("povray-m1-is-m2");
+    std::fs::write(
+        &wrapper,
+        format!(
+            "#!/bin/sh\nn=$#\nfor a in \"$@\"; do\n  case \"$a\" in\n    +I*) f=\"${{a#+I}}\"; \
+             sed 's/^\\( *\\)method 1$/\\1method 2/' \"$f\" > \"$f.changed.pov\"; a=\"+I$f.changed.pov\";;\n  \
+             esac\n  set -- \"$@\" \"$a\"\ndone\nshift $n\nexec {} \"$@\"\n",
+            bin.display()
+        ),
+    )
+    .unwrap();
+    use std::os::unix::fs::PermissionsExt;
+    std::fs::set_permissions(&wrapper, std::fs::Permissions::from_mode(0o755)).unwrap();
+    let changed = dir.join("changed");
+    let c = changed.display().to_string();
+    let engine = format!("povray={}", wrapper.display());
+    let mut args: Vec<&str> = vec!["verify"];
+    args.extend(SCENES);
+    args.extend(["--out", &c, "--engine", &engine]);
+    let out = common::mediabench(&args, &dir);
+    assert_eq!(
+        out.status.code(),
+        Some(1),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let st = statuses(&changed);
+    let flagged: BTreeSet<(String, String)> = st
+        .iter()
+        .filter(|(_, _, s)| s != "bit-exact")
+        .map(|(sc, m, _)| (sc.clone(), m.clone()))
+        .collect();
+    // Method 1 cells move where the integrand varies along the ray
+    // (absemit's attenuation, grad's density, spot1soft's light); emit's
+    // constant emission gives every sample the same value, so its
+    // method-1 cell cannot tell method 1 from 2. Methods 2 and 3 do not
+    // change at all.
+    let want: BTreeSet<(String, String)> = [("absemit", "1"), ("grad", "1"), ("spot1soft", "1")]
+        .iter()
+        .map(|(a, b)| (a.to_string(), b.to_string()))
+        .collect();
+    assert_eq!(flagged, want, "{st:?}");
+    for (sc, m) in &flagged {
+        for img in ["reference.png", "new.png", "diff.png"] {
+            assert!(
+                changed.join(format!("cells/{sc}__m{m}/{img}")).is_file(),
+                "{sc} m{m} {img}"
+            );
+        }
+    }
+    let html = std::fs::read_to_string(changed.join("verify.html")).unwrap();
+    assert!(html.contains("cells/grad__m1/diff.png"));
+    assert!(!html.contains("cells/grad__m2/diff.png"));
+    let _ = std::fs::remove_dir_all(&dir);
+}
