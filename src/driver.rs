@@ -45,6 +45,9 @@ pub struct Outcome {
     pub manifest: Manifest,
     pub rows: usize,
     pub rejected: usize,
+    /// The report's headline figures, from the files written (the run's
+    /// summary on stdout is made from them, [`crate::report::recap`]).
+    pub headline: crate::report::headline::Headline,
 }
 
 /// A failure of the run itself (not of its input).
@@ -111,7 +114,13 @@ pub fn run(
     let t = Instant::now();
     let mut keys: BTreeMap<(usize, String), Truth> = BTreeMap::new();
     let mut order: Vec<(usize, String)> = Vec::new();
+    let bar = if opts.progress {
+        crate::progress::bar("references", plan.cells.len() as u64, "cells")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
     for cell in &plan.cells {
+        bar.inc(1);
         if cell.plan().is_none() {
             continue;
         }
@@ -130,6 +139,7 @@ pub fn run(
         order.push(key.clone());
         keys.insert(key, truth);
     }
+    bar.finish_and_clear();
     phases.references = t.elapsed().as_secs_f64();
     let truth_of = |cell: &CellPlan| -> Option<Truth> {
         cell.plan()?;
@@ -254,7 +264,7 @@ pub fn run(
         layout.abandon();
         return Err(io_err(&p)(e));
     }
-    report_into(&layout, &mut m, start)?;
+    let headline = report_into(&layout, &mut m, start)?;
     layout.commit().map_err(io_err(&layout.target))?;
     let rejected = plan.cells.iter().filter(|c| c.plan().is_none()).count();
     let _ = results;
@@ -263,19 +273,28 @@ pub fn run(
         manifest: m,
         rows: plan.cells.len(),
         rejected,
+        headline,
     })
 }
 
 /// Writes the report (charts, report.html, report.md) from the staged
 /// files, exactly as `mediabench report` makes it, then the manifest
 /// again with the report's time (and the end and wall times that include
-/// it). On failure the staging directory is abandoned.
-fn report_into(layout: &RunLayout, m: &mut Manifest, start: Instant) -> Result<(), DriverError> {
+/// it), and returns the report's headline. On failure the staging
+/// directory is abandoned.
+fn report_into(
+    layout: &RunLayout,
+    m: &mut Manifest,
+    start: Instant,
+) -> Result<crate::report::headline::Headline, DriverError> {
     let t = Instant::now();
-    if let Err(e) = crate::report::page::write(&layout.staging) {
-        layout.abandon();
-        return Err(DriverError::Report(e.to_string()));
-    }
+    let written = match crate::report::page::write(&layout.staging) {
+        Ok(w) => w,
+        Err(e) => {
+            layout.abandon();
+            return Err(DriverError::Report(e.to_string()));
+        }
+    };
     m.phases.report = t.elapsed().as_secs_f64();
     m.end_unix = manifest::now_unix();
     m.wall_seconds = start.elapsed().as_secs_f64();
@@ -285,7 +304,7 @@ fn report_into(layout: &RunLayout, m: &mut Manifest, start: Instant) -> Result<(
         layout.abandon();
         return Err(io_err(&p)(e));
     }
-    Ok(())
+    Ok(written.headline)
 }
 
 /// Runs an isolation study (an experiment with `[stoprule]`) and writes
@@ -314,7 +333,7 @@ pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome
         let p = dir.join(layout::STOPRULE);
         tables::write_stoprule(&p, &results).map_err(|e| io_err(&p)(e))
     };
-    let m = finish_study(
+    let (m, headline) = finish_study(
         &experiment,
         experiment.trials,
         results.len(),
@@ -329,6 +348,7 @@ pub fn run_study(experiment: Experiment, opts: &DriverOptions) -> Result<Outcome
         manifest: m,
         rows: results.len(),
         rejected: 0,
+        headline,
     })
 }
 
@@ -353,7 +373,7 @@ pub fn run_canonical(experiment: Experiment, opts: &DriverOptions) -> Result<Out
     let write = |dir: &std::path::Path| {
         crate::report::canonical::write(dir, &results).map_err(|e| io_err(dir)(e))
     };
-    let m = finish_study(
+    let (m, headline) = finish_study(
         &experiment,
         spec.estimates as usize,
         results.len(),
@@ -368,6 +388,7 @@ pub fn run_canonical(experiment: Experiment, opts: &DriverOptions) -> Result<Out
         manifest: m,
         rows: results.len(),
         rejected: 0,
+        headline,
     })
 }
 
@@ -420,7 +441,7 @@ fn finish_study(
     start_unix: f64,
     opts: &DriverOptions,
     write: impl FnOnce(&std::path::Path) -> Result<(), DriverError>,
-) -> Result<Manifest, DriverError> {
+) -> Result<(Manifest, crate::report::headline::Headline), DriverError> {
     let layout = RunLayout::new(&opts.out);
     layout.prepare().map_err(|source| DriverError::Unwritable {
         path: layout.target.clone(),
@@ -467,7 +488,7 @@ fn finish_study(
         layout.abandon();
         return Err(io_err(&p)(e));
     }
-    report_into(&layout, &mut m, start)?;
+    let headline = report_into(&layout, &mut m, start)?;
     layout.commit().map_err(io_err(&layout.target))?;
-    Ok(m)
+    Ok((m, headline))
 }

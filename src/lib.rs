@@ -15,6 +15,7 @@ pub mod experiment;
 pub mod fsutil;
 pub mod input;
 pub mod merge;
+pub mod progress;
 pub mod reference;
 pub mod replay;
 pub mod report;

@@ -192,12 +192,32 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
     staging.prepare().map_err(io(&staging.staging))?;
     // Every file the registry declares, combined as it says; a file no
     // shard has is not written, one that some shards lack is an error.
+    // The bar counts the bytes of the shards' files to combine.
+    let size: u64 = outputs::FILES
+        .iter()
+        .filter(|f| matches!(f.merge, Merge::Interleave | Merge::SortedUnion))
+        .flat_map(|f| shards.iter().map(move |s| s.dir.join(f.name)))
+        .filter_map(|p| std::fs::metadata(p).ok())
+        .map(|m| m.len())
+        .sum();
+    let bar = crate::progress::bytes("merge", size);
     let result = (|| -> Result<(), MergeError> {
         let ids = cell_ids(&shards, total)?;
         for f in outputs::FILES {
             match f.merge {
-                Merge::Interleave => interleave(&shards, &ids, f.name, &staging.staged(f.name))?,
-                Merge::SortedUnion => union_sorted(&shards, f.name, &staging.staged(f.name))?,
+                Merge::Interleave => {
+                    interleave(&shards, &ids, f.name, &staging.staged(f.name), &bar)?
+                }
+                Merge::SortedUnion => {
+                    union_sorted(&shards, f.name, &staging.staged(f.name))?;
+                    bar.inc(
+                        shards
+                            .iter()
+                            .filter_map(|s| std::fs::metadata(s.dir.join(f.name)).ok())
+                            .map(|m| m.len())
+                            .sum(),
+                    );
+                }
                 // The manifest and the report are written below; a
                 // comparison made in a shard directory does not carry over.
                 Merge::Rebuilt | Merge::NotSharded => {}
@@ -205,6 +225,7 @@ pub fn merge(dirs: &[PathBuf], out: &Path) -> Result<Manifest, MergeError> {
         }
         Ok(())
     })();
+    bar.finish_and_clear();
     if let Err(e) = result {
         staging.abandon();
         return Err(e);
@@ -258,6 +279,7 @@ fn interleave(
     ids: &[String],
     file: &str,
     out: &Path,
+    bar: &indicatif::ProgressBar,
 ) -> Result<(), MergeError> {
     use std::io::Write;
     let parts: Vec<Option<Lines>> = shards
@@ -286,14 +308,18 @@ fn interleave(
     // lines while their cell is the one due.
     let mut w = crate::fsutil::AtomicWriter::create(out).map_err(io(out))?;
     writeln!(w, "{header}").map_err(io(out))?;
+    bar.inc(header.len() as u64 + 1);
     for (index, id) in ids.iter().enumerate() {
         let part = &mut parts[index % n];
+        let mut bytes = 0;
         while part.cell() == Some(id.as_str()) {
             let line = part.line.as_deref().expect("a current line");
             w.write_all(line.as_bytes()).map_err(io(out))?;
             w.write_all(b"\n").map_err(io(out))?;
+            bytes += line.len() as u64 + 1;
             part.advance()?;
         }
+        bar.inc(bytes);
     }
     for (s, part) in parts.iter().enumerate() {
         if part.line.is_some() {

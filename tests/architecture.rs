@@ -10,7 +10,7 @@ use std::path::Path;
 /// layer, never on one of its own layer or above.
 const LAYERS: &[&[&str]] = &[
     // Foundations: no dependencies inside the crate (but `error` on `input`).
-    &["color", "sum", "seed", "input", "fsutil"],
+    &["color", "sum", "seed", "input", "fsutil", "progress"],
     &["error"],
     // The scene description: geometry, patterns, media, lights, keywords.
     &["scene"],

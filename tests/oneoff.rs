@@ -256,14 +256,18 @@ fn methods_keep_the_listed_methods() {
     );
     let dir = d.join("results/oneoff-absemit+profile=pov-3.7.0+trials=8+methods=1,3");
     let s = summary(&dir);
-    assert_eq!(
-        set(column(&s, "method")),
-        set(vec!["1".into(), "3".into()])
-    );
-    let want: Vec<String> = ["m1", "m1-s2,16", "m1-s1,16-c.99", "m1-i10-s4", "m3", "m3-aa4-t.01"]
-        .iter()
-        .map(|b| format!("{b}@pov-3.7.0"))
-        .collect();
+    assert_eq!(set(column(&s, "method")), set(vec!["1".into(), "3".into()]));
+    let want: Vec<String> = [
+        "m1",
+        "m1-s2,16",
+        "m1-s1,16-c.99",
+        "m1-i10-s4",
+        "m3",
+        "m3-aa4-t.01",
+    ]
+    .iter()
+    .map(|b| format!("{b}@pov-3.7.0"))
+    .collect();
     assert_eq!(manifest_labels(&manifest(&dir)), want);
     assert_eq!(set(column(&s, "config")), set(want));
     for bad in ["4", "x", "0"] {
@@ -315,7 +319,10 @@ fn run_tells_scene_files_from_experiment_files() {
     let o = mb(&["run", "broken.toml"], &d);
     assert_eq!(o.status.code(), Some(2));
     let err = String::from_utf8_lossy(&o.stderr);
-    assert!(err.contains("broken.toml:") && err.contains("absorption"), "{err}");
+    assert!(
+        err.contains("broken.toml:") && err.contains("absorption"),
+        "{err}"
+    );
     // Shaping options apply to one-off runs only, and the two kinds of
     // argument do not mix.
     for args in [

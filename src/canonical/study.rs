@@ -287,11 +287,18 @@ pub fn run(
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| e.to_string())?;
-    Ok(pool.install(|| {
+    let bar = crate::progress::bar("canonical", tasks.len() as u64, "tasks");
+    let results = pool.install(|| {
         tasks
             .par_iter()
             .with_min_len(4)
-            .map(|t| run_task(t, spec, cell_seed(master_seed, "canonical", &t.seed_key())))
+            .map(|t| {
+                let r = run_task(t, spec, cell_seed(master_seed, "canonical", &t.seed_key()));
+                bar.inc(1);
+                r
+            })
             .collect()
-    }))
+    });
+    bar.finish_and_clear();
+    Ok(results)
 }

@@ -17,6 +17,8 @@ use mediabench::sampling::MethodConfig;
 
 /// Runs one subcommand.
 pub fn dispatch(cmd: Command) -> Result<u8> {
+    // Bars on stderr, drawn only when it is a terminal.
+    mediabench::progress::enable(true);
     match cmd {
         Command::Run(a) => run::run(a),
         Command::Compare(a) => compare::run(a),

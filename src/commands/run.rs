@@ -173,11 +173,16 @@ pub fn run(a: RunArgs) -> Result<u8> {
         }
         .with_context(|| format!("experiment {name}"))?;
         println!(
-            "{name}: {} cells ({} rejected) in {:.2} s on {threads} threads -> {}",
+            "{name}: {} cells ({} rejected) in {:.2} s on {threads} thread{} -> {}",
             o.rows,
             o.rejected,
             o.manifest.wall_seconds,
+            if threads == 1 { "" } else { "s" },
             o.dir.display()
+        );
+        print!(
+            "{}",
+            mediabench::report::recap::text(&name, &o.headline, &o.dir)
         );
         if let Some((base, opts)) = &gate {
             return super::compare::gate(base, &o.dir, opts);

@@ -306,20 +306,24 @@ pub fn run(
         .num_threads(threads.max(1))
         .build()
         .map_err(|e| e.to_string())?;
+    let bar = crate::progress::bar("study", cells.len() as u64 * trials, "trials");
     let accs: Vec<CoverageAccumulator> = pool.install(|| {
         cells
             .par_iter()
             .zip(built.par_iter())
             .map(|(c, r)| {
-                run_cell(
+                let acc = run_cell(
                     c,
                     r,
                     trials,
                     cell_seed(master_seed, "stoprule", &c.seed_key()),
-                )
+                );
+                bar.inc(trials);
+                acc
             })
             .collect()
     });
+    bar.finish_and_clear();
     Ok(cells
         .into_iter()
         .zip(accs)

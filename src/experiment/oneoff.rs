@@ -243,7 +243,11 @@ pub fn name(scenes: &[Scene]) -> String {
 
 /// The one-off experiment of `scenes` (named on the command line as
 /// `args`), shaped by `shape`.
-pub fn experiment(scenes: Vec<Scene>, args: &[String], shape: &Shape) -> Result<Experiment, String> {
+pub fn experiment(
+    scenes: Vec<Scene>,
+    args: &[String],
+    shape: &Shape,
+) -> Result<Experiment, String> {
     let mut seen: Vec<&str> = Vec::new();
     for s in &scenes {
         if seen.contains(&s.name.as_str()) {
@@ -329,7 +333,9 @@ pub fn classify(arg: &str) -> Result<Target, InputError> {
             line: 0,
             column: 0,
             field: String::new(),
-            message: "no file at this path, no embedded experiment and no catalogue scene has this name".into(),
+            message:
+                "no file at this path, no embedded experiment and no catalogue scene has this name"
+                    .into(),
             allowed: Some(format!(
                 "experiments: {}; scenes: {}",
                 super::EMBEDDED

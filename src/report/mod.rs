@@ -20,5 +20,6 @@ pub mod markdown;
 pub mod number;
 pub mod outputs;
 pub mod page;
+pub mod recap;
 pub mod stability;
 pub mod tables;

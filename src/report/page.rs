@@ -41,6 +41,9 @@ pub struct Written {
     pub html: PathBuf,
     /// report.md.
     pub markdown: PathBuf,
+    /// The headline figures both pages show (and the run's summary on
+    /// stdout, [`super::recap`]).
+    pub headline: headline::Headline,
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
@@ -76,11 +79,21 @@ fn notes(r: &Results, drawn: &[String]) -> Vec<String> {
 
 /// Renders the charts and pages of `r` without writing anything.
 pub fn render(r: &Results) -> Result<(Vec<charts::Chart>, String, String), DrawError> {
-    let charts = charts::all(r)?;
-    let names: Vec<String> = charts.iter().map(|c| c.name.clone()).collect();
     let h = headline::headline(r, LARGEST);
-    let page = html::page(r, &h, &charts, &notes(r, &names));
-    let md = markdown::markdown(r, &h);
+    render_with(r, &h, &|| {})
+}
+
+/// [`render`] with the headline already made, calling `tick` after each
+/// chart kind.
+fn render_with(
+    r: &Results,
+    h: &headline::Headline,
+    tick: &dyn Fn(),
+) -> Result<(Vec<charts::Chart>, String, String), DrawError> {
+    let charts = charts::all_with(r, tick)?;
+    let names: Vec<String> = charts.iter().map(|c| c.name.clone()).collect();
+    let page = html::page(r, h, &charts, &notes(r, &names));
+    let md = markdown::markdown(r, h);
     Ok((charts, page, md))
 }
 
@@ -88,8 +101,13 @@ pub fn render(r: &Results) -> Result<(Vec<charts::Chart>, String, String), DrawE
 /// and report.md into it, each file atomically, then removes the chart
 /// files of an earlier report that this one no longer draws.
 pub fn write(dir: &Path) -> Result<Written, ReportError> {
+    // Steps: the load, each chart kind, the pages, the files.
+    let bar = crate::progress::bar("report", charts::KINDS + 3, "steps");
     let r = data::load(dir).map_err(ReportError::Input)?;
-    let (charts, page, md) = render(&r)?;
+    bar.inc(1);
+    let h = headline::headline(&r, LARGEST);
+    let (charts, page, md) = render_with(&r, &h, &|| bar.inc(1))?;
+    bar.inc(1);
     let mut names = std::collections::HashSet::new();
     for ch in &charts {
         for (ext, bytes) in [("svg", ch.svg.as_bytes()), ("png", ch.png.as_slice())] {
@@ -112,9 +130,11 @@ pub fn write(dir: &Path) -> Result<Written, ReportError> {
     write_atomic(&html_path, page.as_bytes()).map_err(io(&html_path))?;
     let md_path = dir.join(layout::REPORT_MD);
     write_atomic(&md_path, md.as_bytes()).map_err(io(&md_path))?;
+    bar.finish_and_clear();
     Ok(Written {
         charts: charts.into_iter().map(|c| c.name).collect(),
         html: html_path,
         markdown: md_path,
+        headline: h,
     })
 }

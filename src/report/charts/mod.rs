@@ -141,14 +141,32 @@ fn encode_png(rgb: &[u8], w: u32, h: u32) -> Result<Vec<u8>, DrawError> {
 
 /// Every chart the results support, in report order.
 pub fn all(r: &Results) -> Result<Vec<Chart>, DrawError> {
+    all_with(r, &|| {})
+}
+
+/// The chart kinds [`all_with`] draws, one `tick` each.
+pub const KINDS: u64 = 7;
+
+/// One chart kind: the charts the data supports.
+type Kind = fn(&Results) -> Result<Vec<Chart>, DrawError>;
+
+/// [`all`], calling `tick` after each of the [`KINDS`] chart kinds (for a
+/// progress bar).
+pub fn all_with(r: &Results, tick: &dyn Fn()) -> Result<Vec<Chart>, DrawError> {
+    let kinds: [Kind; KINDS as usize] = [
+        error_vs_time::charts,
+        error_vs_samples::charts,
+        bias::charts,
+        samples::charts,
+        stability::charts,
+        calibration::charts,
+        canonical::charts,
+    ];
     let mut out = Vec::new();
-    out.extend(error_vs_time::charts(r)?);
-    out.extend(error_vs_samples::charts(r)?);
-    out.extend(bias::charts(r)?);
-    out.extend(samples::charts(r)?);
-    out.extend(stability::charts(r)?);
-    out.extend(calibration::charts(r)?);
-    out.extend(canonical::charts(r)?);
+    for kind in kinds {
+        out.extend(kind(r)?);
+        tick();
+    }
     Ok(out)
 }
 
