@@ -20,6 +20,7 @@ pub mod markdown;
 pub mod number;
 pub mod outputs;
 pub mod page;
+pub mod recap;
 pub mod stability;
 pub mod switching;
 pub mod tables;
