@@ -1,10 +1,13 @@
 //! ns per estimate of every transmittance estimator (docs/transmittance.md)
 //! on two canonical cells, and the bare loop of the same lookups, draws,
-//! logarithms and exponentials (`bench::bare_transmittance`); `mediabench bench` prints
+//! logarithms and exponentials at the estimate's own lookup positions
+//! (`bench::bare_transmittance_at`); `mediabench bench` prints
 //! the ratios from interleaved measurements (docs/performance.md).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mediabench::bench::{bare_transmittance, transmittance_work, TWork};
+use mediabench::bench::{
+    bare_transmittance_at, transmittance_positions, transmittance_work, TWork,
+};
 use mediabench::canonical::Profile;
 use mediabench::sampling::Seeded;
 use mediabench::transmittance::{Budget, Piece, Problem, REGISTRY};
@@ -47,14 +50,18 @@ fn estimators(c: &mut Criterion) {
             let works: Vec<TWork> = (0..1024)
                 .map(|s| transmittance_work(est.as_ref(), &p, s))
                 .collect();
+            let at: Vec<Vec<f64>> = (0..1024)
+                .map(|s| transmittance_positions(est.as_ref(), &p, s))
+                .collect();
             let mut seed = 0u64;
             g.bench_function(BenchmarkId::new(format!("{cell}-bare"), e.name), |b| {
                 b.iter(|| {
                     seed = (seed + 1) & 1023;
-                    black_box(bare_transmittance(
+                    black_box(bare_transmittance_at(
                         &p,
                         &mut Seeded::new(seed),
                         &works[seed as usize],
+                        &at[seed as usize],
                     ))
                 })
             });

@@ -20,6 +20,11 @@ pub struct Overhead {
     pub ratio: f64,
     /// Mean view-ray samples per ray.
     pub samples: f64,
+    /// Transmittance rows only: the median ns of the previous bare loop,
+    /// whose lookups walk [a, b) in order instead of visiting the
+    /// estimate's own positions, and the median ratio against it (shown
+    /// beside the target's ratio, docs/performance.md).
+    pub walk: Option<(f64, f64)>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -70,6 +75,7 @@ pub fn overhead(plan: &Plan, blocks: usize, per_block: usize) -> Overhead {
         bare_ns: median(b),
         ratio: median(r),
         samples,
+        walk: None,
     }
 }
 
@@ -137,6 +143,36 @@ pub fn bare_transmittance(
     acc
 }
 
+/// The bare work of one transmittance estimate with its lookups at the
+/// estimate's own positions `at` (recorded by [`transmittance_positions`]),
+/// in the estimate's order: the same σ_t evaluations, not only as many.
+/// The order matters: a σ_t's own branches (a libm cos or exp picks its
+/// path by the argument's range) are predicted along a sorted walk and
+/// mispredicted at the power series' independent uniform points, so a
+/// walk in order made their lookups about a third cheaper than the
+/// estimators' (docs/performance.md). The draws, logarithms and
+/// exponentials are [`bare_transmittance`]'s.
+#[inline(never)]
+pub fn bare_transmittance_at(
+    p: &crate::transmittance::Problem,
+    u: &mut dyn crate::sampling::Uniform,
+    w: &TWork,
+    at: &[f64],
+) -> f64 {
+    let mut acc = 0.0;
+    let n = w.draws.max(w.lookups).max(w.lns).max(w.exps);
+    for i in 0..n {
+        let x = if i < w.draws { u.next() } else { 0.5 };
+        let e = if i < w.lns { -(1.0 - x).ln() } else { x };
+        let v = if i < w.exps { (-e).exp() } else { e };
+        acc += match at.get(i as usize) {
+            Some(&t) => (p.sigma)(t) * v,
+            None => v,
+        };
+    }
+    acc
+}
+
 /// The work of `est`'s estimate on `p` from stream `seed`.
 pub fn transmittance_work(
     est: &dyn crate::transmittance::Estimator,
@@ -157,11 +193,38 @@ pub fn transmittance_work(
     }
 }
 
+/// The positions of the lookups of `est`'s estimate on `p` from stream
+/// `seed`, in the order it made them.
+pub fn transmittance_positions(
+    est: &dyn crate::transmittance::Estimator,
+    p: &crate::transmittance::Problem,
+    seed: u64,
+) -> Vec<f64> {
+    let seen = std::cell::RefCell::new(Vec::new());
+    let sigma = p.sigma;
+    let recording = |t: f64| {
+        seen.borrow_mut().push(t);
+        sigma(t)
+    };
+    let q = crate::transmittance::Problem {
+        sigma: &recording,
+        ..*p
+    };
+    est.estimate(
+        &q,
+        &mut Seeded::new(seed),
+        crate::transmittance::Budget::default(),
+    );
+    seen.into_inner()
+}
+
 /// Measures the transmittance estimator `est` on `p` over `blocks`
-/// blocks of `per_block` estimates against [`bare_transmittance`] doing
-/// each estimate's own lookups, draws, logarithms and exponentials
-/// (recorded once per seed), timed
-/// in alternating blocks. `samples` is the mean lookups per estimate.
+/// blocks of `per_block` estimates against [`bare_transmittance_at`]
+/// doing each estimate's own lookups (at its own positions), draws,
+/// logarithms and exponentials (recorded once per seed), timed in
+/// alternating blocks; the ratio against the walk in order
+/// ([`bare_transmittance`]) is measured in the same rotation and kept in
+/// `walk`. `samples` is the mean lookups per estimate.
 pub fn transmittance_overhead(
     est: &dyn crate::transmittance::Estimator,
     p: &crate::transmittance::Problem,
@@ -173,8 +236,12 @@ pub fn transmittance_overhead(
     let works: Vec<TWork> = (0..per_block as u64)
         .map(|s| transmittance_work(est, p, s))
         .collect();
+    let at: Vec<Vec<f64>> = (0..per_block as u64)
+        .map(|s| transmittance_positions(est, p, s))
+        .collect();
     let samples = works.iter().map(|w| w.lookups as f64).sum::<f64>() / per_block.max(1) as f64;
     let (mut m, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());
+    let (mut bw, mut rw) = (Vec::new(), Vec::new());
     let mut sink = 0.0;
     for _ in 0..blocks {
         let t = Instant::now();
@@ -184,12 +251,19 @@ pub fn transmittance_overhead(
         let tm = t.elapsed().as_nanos() as f64 / per_block as f64;
         let t = Instant::now();
         for (s, w) in works.iter().enumerate() {
-            sink += bare_transmittance(p, &mut Seeded::new(s as u64), w);
+            sink += bare_transmittance_at(p, &mut Seeded::new(s as u64), w, &at[s]);
         }
         let tb = t.elapsed().as_nanos() as f64 / per_block as f64;
+        let t = Instant::now();
+        for (s, w) in works.iter().enumerate() {
+            sink += bare_transmittance(p, &mut Seeded::new(s as u64), w);
+        }
+        let tw = t.elapsed().as_nanos() as f64 / per_block as f64;
         m.push(tm);
         b.push(tb);
         r.push(tm / tb);
+        bw.push(tw);
+        rw.push(tm / tw);
     }
     std::hint::black_box(sink);
     Overhead {
@@ -197,5 +271,6 @@ pub fn transmittance_overhead(
         bare_ns: median(b),
         ratio: median(r),
         samples,
+        walk: Some((median(bw), median(rw))),
     }
 }

@@ -99,13 +99,24 @@ const CELLS: &[(&str, f64, f64)] = &[
 ];
 
 /// Each transmittance estimator's time per estimate against the bare loop
-/// of its own lookups, draws, logarithms and exponentials (target 1.15).
+/// of its own lookups (at its own positions), draws, logarithms and
+/// exponentials (target 1.15), and, in the last two columns, against the
+/// bare loop that walks the segment in order (docs/performance.md).
 fn transmittance(blocks: usize, per_block: usize) {
     use mediabench::canonical::Profile;
     use mediabench::transmittance::{Piece, Problem, REGISTRY};
     println!(
-        "\n{:<10} {:<26} {:>9} {:>10} {:>10} {:>7} {:>7}  target",
-        "cell", "estimator", "lookups", "est. ns", "bare ns", "ratio", "target"
+        "\n{:<16} {:<26} {:>8} {:>9} {:>9} {:>7} {:>7}  {:<8} {:>9} {:>7}",
+        "cell",
+        "estimator",
+        "lookups",
+        "est. ns",
+        "bare ns",
+        "ratio",
+        "target",
+        "",
+        "walk ns",
+        "ratio"
     );
     for &(name, t, r) in CELLS {
         let profile: Profile = name.parse().expect("profile");
@@ -123,8 +134,9 @@ fn transmittance(blocks: usize, per_block: usize) {
         for e in REGISTRY {
             let est = (e.make)();
             let o = overhead_t(est.as_ref(), &p, blocks, per_block);
+            let (walk_ns, walk_ratio) = o.walk.unwrap_or((f64::NAN, f64::NAN));
             println!(
-                "{:<10} {:<26} {:>9.1} {:>10.1} {:>10.1} {:>7.3} {:>7}  {}",
+                "{:<16} {:<26} {:>8.1} {:>9.1} {:>9.1} {:>7.3} {:>7}  {:<8} {:>9.1} {:>7.3}",
                 format!("{name} {t} {r}"),
                 e.name,
                 o.samples,
@@ -132,7 +144,9 @@ fn transmittance(blocks: usize, per_block: usize) {
                 o.bare_ns,
                 o.ratio,
                 "1.15",
-                if o.ratio <= 1.15 { "met" } else { "NOT met" }
+                if o.ratio <= 1.15 { "met" } else { "NOT met" },
+                walk_ns,
+                walk_ratio
             );
         }
     }

@@ -11,6 +11,7 @@
 //! stops, returns what it has and says so ([`TEstimate::budget_hit`]), so
 //! that a caller counts and reports it instead of being silently biased.
 
+pub mod extended;
 pub mod flights;
 pub mod next_flight;
 pub mod povray_shadow;

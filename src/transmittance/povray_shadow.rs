@@ -67,6 +67,12 @@ impl Estimator for PovrayShadow {
             }
             let u1 = j as f64 * dd;
             let od1 = l.at(p.a + ds * (u1 + dd * jit * draw(u)));
+            if l.exhausted() {
+                // Two lookups per sub-interval: stop between them too, so
+                // that the estimate never passes its budget.
+                let v = l.exp(-od * ds / k as f64);
+                return l.cut(v);
+            }
             let mid = (u1 - 0.5 * dd) + jit * dd * draw(u);
             let odm = l.at(p.a + ds * mid);
             od += (od0 + odm + od1) / 3.0;

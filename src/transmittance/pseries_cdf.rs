@@ -6,15 +6,70 @@
 //! probability min(1, τ̄/i) at term i (one uniform for the whole
 //! roulette), each divided by its survival probability; the estimate is
 //! e^{−τ̄}·Σ terms. Unbiased for any μ̄ > 0.
+//!
+//! The weights, the sum and the Poisson probabilities are extended-range
+//! numbers ([`Ext`]), so that the estimator stays exact where e^{−τ̄}
+//! underflows and τ̄^i/i! overflows (docs/transmittance.md, "Large
+//! optical depth").
 
+use super::extended::Ext;
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::sampling::Uniform;
+use std::cell::Cell;
 
 /// The CMF power series.
 pub struct PseriesCdf {
     /// The CDF level of the deterministic prefix.
     pub level: f64,
+}
+
+thread_local! {
+    /// The last prefix length found on this thread: (τ̄, level, budget)
+    /// as bits, and the length. The length is a pure function of the key,
+    /// so this memo changes no result, only skips the CDF recursion when
+    /// estimates repeat a segment (as the canonical study's cells do).
+    static PREFIX: Cell<(u64, u64, u64, u64)> = const { Cell::new((u64::MAX, 0, 0, 0)) };
+}
+
+/// The orders taken before the Poisson(τ̄) CDF reaches `level` (found
+/// first: it depends on τ̄ alone, so that the term loop has a fixed trip
+/// count). Past the budget the count no longer matters, since the term
+/// loop stops there: the count is capped at budget + 1, and where
+/// τ̄ − 1 > budget the CDF's level lies beyond the budget for certain (the
+/// 0.99 quantile is at least the median, at least τ̄ − ln 2).
+fn prefix(tau: f64, level: f64, budget: Budget, scale: f64, l: &mut Lookups) -> u64 {
+    let key = (tau.to_bits(), level.to_bits(), budget.0);
+    let memo = PREFIX.with(|c| c.get());
+    if (memo.0, memo.1, memo.2) == key {
+        return memo.3;
+    }
+    let cap = budget.0.saturating_add(1);
+    let n = if tau - 1.0 > budget.0 as f64 {
+        cap
+    } else if scale >= f64::MIN_POSITIVE {
+        let mut pois = scale;
+        let mut cdf = pois;
+        let mut n = 0u64;
+        while cdf < level && n < cap {
+            n += 1;
+            pois *= tau / n as f64;
+            cdf += pois;
+        }
+        n
+    } else {
+        let mut pois = Ext::exp_neg(l, tau);
+        let mut cdf = pois.get();
+        let mut n = 0u64;
+        while cdf < level && n < cap {
+            n += 1;
+            pois.mul(tau / n as f64);
+            cdf += pois.get();
+        }
+        n
+    };
+    PREFIX.with(|c| c.set((key.0, key.1, key.2, n)));
+    n
 }
 
 impl Estimator for PseriesCdf {
@@ -23,30 +78,19 @@ impl Estimator for PseriesCdf {
         let tau = p.majorant_depth();
         let scale = l.exp(-tau);
         let pts = Points::new(p);
-        // The deterministic prefix: the orders taken before the Poisson(τ̄)
-        // CDF reaches `level`, found first (it depends on τ̄ alone), so
-        // that the term loop below has a fixed trip count. Past the budget
-        // the count no longer matters (the term loop stops there), which
-        // bounds this loop where e^{−τ̄} underflows.
-        let mut pois = scale;
-        let mut cdf = pois;
-        let mut n = 0u64;
-        while cdf < self.level && n <= budget.0 {
-            n += 1;
-            pois *= tau / n as f64;
-            cdf += pois;
-        }
-        let mut w = 1.0;
-        let mut sum = 1.0;
+        let n = prefix(tau, self.level, budget, scale, &mut l);
+        let mut w = Ext::new(1.0);
+        let mut sum = Ext::new(1.0);
         let mut i = 0u64;
         while i < n {
             if l.exhausted() {
-                return l.cut(scale * sum);
+                let v = sum.times_exp_neg(&mut l, tau, scale);
+                return l.cut(v);
             }
             i += 1;
             let (x, inv) = pts.at(u.next() * tau);
-            w *= tau * (1.0 - l.at(x) * inv) * recip(i);
-            sum += w;
+            w.mul(tau * (1.0 - l.at(x) * inv) * recip(i));
+            sum.add(w);
         }
         let u0 = u.next();
         let mut survive = 1.0;
@@ -57,12 +101,20 @@ impl Estimator for PseriesCdf {
                 break;
             }
             if l.exhausted() {
-                return l.cut(scale * sum);
+                let v = sum.times_exp_neg(&mut l, tau, scale);
+                return l.cut(v);
             }
             let (x, inv) = pts.at(u.next() * tau);
-            w *= tau * (1.0 - l.at(x) * inv) * recip(i);
-            sum += w / survive;
+            w.mul(tau * (1.0 - l.at(x) * inv) * recip(i));
+            let mut t = w;
+            if t.e == 0 {
+                t.m /= survive;
+            } else {
+                t.mul(1.0 / survive);
+            }
+            sum.add(t);
         }
-        l.done(scale * sum)
+        let v = sum.times_exp_neg(&mut l, tau, scale);
+        l.done(v)
     }
 }

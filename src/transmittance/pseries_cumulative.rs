@@ -4,7 +4,12 @@
 //! a = min(1, |W·w|); add W; stop if a ≤ ρ, else ρ ← ρ/a and
 //! W ← W·w/a. The estimate is e^{−τ̄}·Σ terms. Unbiased for any μ̄ > 0;
 //! the lookup of the last step is spent without being used.
+//!
+//! W and the sum are extended-range numbers ([`Ext`]): at large τ̄ the
+//! unscaled W grows like τ̄^i/i! past the f64 range before the roulette
+//! can stop it (docs/transmittance.md, "Large optical depth").
 
+use super::extended::Ext;
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::sampling::Uniform;
@@ -25,25 +30,35 @@ impl Estimator for PseriesCumulative {
         let scale = l.exp(-tau);
         let pts = Points::new(p);
         let mut rho = u.next();
-        let mut w = 1.0;
-        let mut sum = 0.0;
+        let mut w = Ext::new(1.0);
+        let mut sum = Ext::new(0.0);
         let mut i = 0u64;
         loop {
             if l.exhausted() {
-                return l.cut(scale * (sum + w));
+                sum.add(w);
+                let v = sum.times_exp_neg(&mut l, tau, scale);
+                return l.cut(v);
             }
             i += 1;
             let (x, inv) = pts.at(u.next() * tau);
             let step = tau * (1.0 - l.at(x) * inv) * recip(i);
-            let a = (w * step).abs().min(1.0);
-            sum += w;
+            let a = if w.e == 0 {
+                (w.m * step).abs().min(1.0)
+            } else {
+                let mut ws = w;
+                ws.mul(step);
+                ws.get().abs().min(1.0)
+            };
+            sum.add(w);
             if a <= rho {
                 break;
             }
             let ra = 1.0 / a;
             rho *= ra;
-            w = w * step * ra;
+            w.mul(step);
+            w.mul(ra);
         }
-        l.done(scale * sum)
+        let v = sum.times_exp_neg(&mut l, tau, scale);
+        l.done(v)
     }
 }

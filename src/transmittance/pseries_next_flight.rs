@@ -5,7 +5,12 @@
 //! term i is divided by the probability 1 − C_{i−1} of reaching it (C the
 //! Poisson(τ̄) CDF, C_{−1} = 0), and the series stops after term i once
 //! C_i ≥ u for one uniform u drawn first. Unbiased for any μ̄ > 0.
+//!
+//! The terms and the Poisson probabilities are extended-range numbers
+//! ([`Ext`]), so that they stay exact where e^{−τ̄} underflows
+//! (docs/transmittance.md, "Large optical depth").
 
+use super::extended::Ext;
 use super::flights::Points;
 use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::sampling::Uniform;
@@ -19,10 +24,10 @@ impl Estimator for PseriesNextFlight {
         let tau = p.majorant_depth();
         let pts = Points::new(p);
         let u0 = u.next();
-        let mut term = l.exp(-tau);
+        let mut term = Ext::exp_neg(&mut l, tau);
         let mut pois = term;
-        let mut cdf = pois;
-        let mut est = term;
+        let mut cdf = pois.get();
+        let mut est = term.get();
         let mut i = 0u64;
         while cdf < u0 {
             if l.exhausted() {
@@ -30,11 +35,11 @@ impl Estimator for PseriesNextFlight {
             }
             i += 1;
             let (x, inv) = pts.at(u.next() * tau);
-            term *= tau * (1.0 - l.at(x) * inv) * recip(i);
+            term.mul(tau * (1.0 - l.at(x) * inv) * recip(i));
             let cdf_prev = cdf;
-            est += term / (1.0 - cdf_prev);
-            pois *= tau * recip(i);
-            cdf += pois;
+            est += term.get() / (1.0 - cdf_prev);
+            pois.mul(tau * recip(i));
+            cdf += pois.get();
         }
         l.done(est)
     }

@@ -12,6 +12,7 @@
 use super::flights::Flights;
 use super::{Budget, Estimator, Lookups, Piece, Problem, TEstimate};
 use crate::sampling::Uniform;
+use std::cell::Cell;
 
 /// Residual ratio tracking with the minorant as control.
 pub struct ResidualRatio;
@@ -39,26 +40,35 @@ impl Estimator for ResidualRatio {
     fn estimate(&self, p: &Problem, u: &mut dyn Uniform, budget: Budget) -> TEstimate {
         let mut l = Lookups::new(p.sigma, budget);
         let minorant = p.minorant;
-        // e^{−∫μ_c}.
+        // e^{−∫μ_c}, and for a one-piece majorant its one control, kept
+        // for the flights (the control's search over the minorant is made
+        // once per piece and estimate, never per collision).
+        let one = match p.majorant {
+            [q] => Some(control(minorant, q)),
+            _ => None,
+        };
         let mut tau_c = 0.0;
         for q in p.majorant {
             let lo = q.t0.max(p.a);
             let hi = q.t1.min(p.b);
             if hi > lo {
-                tau_c += control(minorant, q) * (hi - lo);
+                tau_c += one.unwrap_or_else(|| control(minorant, q)) * (hi - lo);
             }
         }
         let mut w = l.exp(-tau_c);
-        let mut f = Flights::new(p, |_, q: &Piece| q.mu - control(minorant, q));
-        let mut cached = (usize::MAX, 0.0);
+        // The control of the piece the flights are in: set when they enter
+        // it, before its first collision.
+        let current = Cell::new(0.0);
+        let mut f = Flights::new(p, |_, q: &Piece| {
+            let c = one.unwrap_or_else(|| control(minorant, q));
+            current.set(c);
+            q.mu - c
+        });
         while let Some(c) = f.next(u, &mut l) {
             if l.exhausted() {
                 return l.cut(w);
             }
-            if cached.0 != c.piece {
-                cached = (c.piece, control(minorant, &p.majorant[c.piece]));
-            }
-            w *= 1.0 - (l.at(c.t) - cached.1) * c.inv_rate;
+            w *= 1.0 - (l.at(c.t) - current.get()) * c.inv_rate;
         }
         l.done(w)
     }

@@ -72,41 +72,48 @@ impl Estimator for UnbiasedRayMarching {
         } else {
             h * (tv + (prev - first).abs())
         };
-        // The order: P(K ≥ k) = c_k = ∏_{j ≤ k} q_j, from one uniform.
-        let mut c = [1.0f64; MAX_ORDER + 1];
+        // The order: P(K ≥ k) = c_k = ∏_{j ≤ k} q_j, from one uniform. The
+        // c_j are recomputed below rather than kept, and where K is 0 (with
+        // probability 1 − q₁: 0.95 on a constant medium) the estimate is
+        // ray marching's e^{−τ_c}, with no array to fill.
+        let q = |j: usize| (self.gain * bound / j as f64).clamp(self.q_min, 1.0);
         let u0 = u.next();
         let mut k = 0usize;
+        let mut c = 1.0f64;
         while k < MAX_ORDER {
-            let q = (self.gain * bound / (k + 1) as f64).clamp(self.q_min, 1.0);
-            let next = c[k] * q;
+            let next = c * q(k + 1);
             if u0 >= next {
                 break;
             }
             k += 1;
-            c[k] = next;
+            c = next;
         }
-        // K comb estimates X_i = τ_c − τ̂_i; e_j their elementary symmetric
-        // polynomials.
-        let mut e = [0.0f64; MAX_ORDER + 1];
-        e[0] = 1.0;
-        for i in 1..=k {
-            if l.exhausted() {
-                let v = l.exp(-tau_c);
-                return l.cut(v);
-            }
-            let x = tau_c - comb(&mut l, p.a, h, m, u.next());
-            for j in (1..=i).rev() {
-                e[j] += e[j - 1] * x;
-            }
-        }
-        // Σ_j e_j/C(K, j)/(j!·c_j).
         let mut sum = 1.0;
-        let mut binom = 1.0;
-        let mut fact = 1.0;
-        for j in 1..=k {
-            binom = binom * (k + 1 - j) as f64 / j as f64;
-            fact *= j as f64;
-            sum += e[j] / binom / (fact * c[j]);
+        if k > 0 {
+            // K comb estimates X_i = τ_c − τ̂_i; e_j their elementary
+            // symmetric polynomials.
+            let mut e = [0.0f64; MAX_ORDER + 1];
+            e[0] = 1.0;
+            for i in 1..=k {
+                if l.exhausted() {
+                    let v = l.exp(-tau_c);
+                    return l.cut(v);
+                }
+                let x = tau_c - comb(&mut l, p.a, h, m, u.next());
+                for j in (1..=i).rev() {
+                    e[j] += e[j - 1] * x;
+                }
+            }
+            // Σ_j e_j/C(K, j)/(j!·c_j).
+            let mut binom = 1.0;
+            let mut fact = 1.0;
+            let mut c = 1.0;
+            for j in 1..=k {
+                binom = binom * (k + 1 - j) as f64 / j as f64;
+                fact *= j as f64;
+                c *= q(j);
+                sum += e[j] / binom / (fact * c);
+            }
         }
         let v = l.exp(-tau_c) * sum;
         l.done(v)
