@@ -280,6 +280,7 @@ pub fn experiment(
         seed: SEED,
         trials: TRIALS,
         batches: BATCHES,
+        timing_budget: super::timing::DEFAULT_BUDGET_S,
         max_samples_per_ray: None,
         scenes,
         configs,
