@@ -251,7 +251,8 @@ while IFS= read -r name; do
     elif [ $rc -ne 0 ]; then
         outcome=unviable
     else
-        timeout "$TIMEOUT" cargo test --profile mutants "${targets[@]}" >> "$OUT/last.log" 2>&1
+        # --no-fail-fast: the log then shows every test the mutant fails.
+        timeout "$TIMEOUT" cargo test --profile mutants --no-fail-fast "${targets[@]}" >> "$OUT/last.log" 2>&1
         rc=$?
         if [ $rc -eq 0 ]; then outcome=missed
         elif [ $rc -eq 124 ]; then outcome=timeout
