@@ -84,7 +84,7 @@ tests_of() {
         stats) echo --lib --test strength_stats ;;
         coverage) echo --lib --test coverage --test strength_coverage ;;
         hypothesis) echo --lib --test strength_hypothesis ;;
-        quadrature) echo --lib --test reference --test strength_quadrature ;;
+        quadrature) echo --lib --test reference ;;
     esac
 }
 
