@@ -84,7 +84,7 @@ tests_of() {
         stats) echo --lib --test strength_stats ;;
         coverage) echo --lib --test coverage --test strength_coverage ;;
         hypothesis) echo --lib --test strength_hypothesis ;;
-        quadrature) echo --lib --test reference --test strength_quadrature ;;
+        quadrature) echo --lib --test reference ;;
     esac
 }
 
@@ -251,7 +251,8 @@ while IFS= read -r name; do
     elif [ $rc -ne 0 ]; then
         outcome=unviable
     else
-        timeout "$TIMEOUT" cargo test --profile mutants "${targets[@]}" >> "$OUT/last.log" 2>&1
+        # --no-fail-fast: the log then shows every test the mutant fails.
+        timeout "$TIMEOUT" cargo test --profile mutants --no-fail-fast "${targets[@]}" >> "$OUT/last.log" 2>&1
         rc=$?
         if [ $rc -eq 0 ]; then outcome=missed
         elif [ $rc -eq 124 ]; then outcome=timeout
