@@ -408,7 +408,7 @@ fn load() -> String {
 ///   (P(X ≤ 15 | 20, 0.9) = 0.043); power 0.76 against a rate of 0.7.
 ///
 /// Timing is real, so the counts vary from one execution to the next;
-/// the load average is printed beside them. About 15 minutes on the
+/// the load average is printed beside them. About 17 minutes on the
 /// loaded 2-core VM: `cargo test --release --test timing -- --ignored
 /// --nocapture`.
 #[test]

@@ -16,7 +16,7 @@ pub fn run(a: CompareArgs) -> Result<u8> {
         &Options {
             alpha: a.alpha,
             noise: a.noise,
-            time_noise: a.time_noise.unwrap_or(a.noise),
+            time_noise: a.time_noise.unwrap_or(Options::default().time_noise),
             error_floor: a.error_floor,
             time: !a.no_time,
             across_profiles: a.across_profiles,

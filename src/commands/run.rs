@@ -227,7 +227,7 @@ fn gate_options(a: &RunArgs, experiments: usize, shard: Option<Shard>) -> Result
     let opts = Options {
         alpha: a.alpha.unwrap_or(defaults.alpha),
         noise,
-        time_noise: a.time_noise.unwrap_or(noise),
+        time_noise: a.time_noise.unwrap_or(defaults.time_noise),
         error_floor: a.error_floor.unwrap_or(defaults.error_floor),
         time: !a.no_time,
         across_profiles: a.across_profiles,

@@ -46,8 +46,10 @@ pub struct Options {
     /// Noise threshold on the relative change |cand − base|/|base|: 0.05
     /// (Google Benchmark compare.py's +5%) by default.
     pub noise: f64,
-    /// The noise threshold for time per ray (the same as `noise` unless
-    /// given: timing between two runs can vary more than sampling noise).
+    /// The noise threshold for time per ray: 0.20 by default, the size
+    /// of the per-cell time differences between two runs of the same code
+    /// on a loaded shared 2-core machine (docs/compare.md, "The time gate
+    /// on a shared machine"); lower it on a quiet one.
     pub time_noise: f64,
     /// Smallest change of the relative error metrics (rmse, bias), in
     /// units of the truth, that counts: 1e-6 by default. Deterministic
@@ -68,7 +70,7 @@ impl Default for Options {
         Options {
             alpha: 0.05,
             noise: 0.05,
-            time_noise: 0.05,
+            time_noise: 0.20,
             error_floor: 1e-6,
             time: true,
             across_profiles: false,

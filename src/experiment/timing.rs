@@ -52,6 +52,9 @@ pub const REFERENCE_SHARE: f64 = 0.25;
 /// Alternations of reference and rays within one batch.
 pub const SUB_BATCHES: u64 = 8;
 
+/// The largest pad that shifts a batch's copy of the plan in memory.
+const PAD_BYTES: u64 = 1 << 16;
+
 /// The default timing budget of a run, in seconds of CPU time.
 pub const DEFAULT_BUDGET_S: f64 = 2.0;
 
@@ -256,7 +259,21 @@ impl CellRun<'_> {
     /// speed between a reference and the rays after it (the thread moved
     /// to another core, a neighbour started) spoils one sub-batch, not
     /// the batch.
-    fn batch(&mut self, reference: u64) {
+    fn batch(&mut self, reference: u64, pass: u64) {
+        // A copy of the plan and a fresh workspace at an address shifted
+        // by a pass-dependent pad: where a run's allocations happen to
+        // fall (cache sets, 4K aliasing) can change a cell's speed from
+        // one process to the next, and moving them every batch turns
+        // that between-run difference into spread within the run, which
+        // the rank test sees, instead of a shift it takes for a change.
+        let pad: Vec<u8> = std::hint::black_box(vec![
+            1u8;
+            (trial_seed(self.seed, !pass) % PAD_BYTES)
+                as usize
+        ]);
+        let plan = self.plan.clone();
+        let mut ws = Workspace::new();
+        std::hint::black_box(plan.estimate(Seeded::new(trial_seed(self.seed, 0)), &mut ws));
         let subs = SUB_BATCHES.min(self.rays).max(1);
         let (mut ref_ns, mut ray_ns) = (0u64, 0u64);
         let mut ratios = Vec::with_capacity(subs as usize);
@@ -269,10 +286,7 @@ impl CellRun<'_> {
             for _ in 0..rays {
                 let k = self.next % COST_RAYS;
                 self.next += 1;
-                std::hint::black_box(
-                    self.plan
-                        .estimate(Seeded::new(trial_seed(self.seed, k)), &mut self.ws),
-                );
+                std::hint::black_box(plan.estimate(Seeded::new(trial_seed(self.seed, k)), &mut ws));
                 if self.spin_iters > 0 {
                     spin(self.spin_iters);
                 }
@@ -298,6 +312,7 @@ impl CellRun<'_> {
             .batch_ref_ns
             .push((ref_ns as f64 / reference as f64).max(1e-3));
         self.out.batch_ref_per_ray.push(median);
+        drop(pad);
     }
 }
 
@@ -367,10 +382,10 @@ pub fn run(
             }
         });
         if timing {
-            for _ in 0..opts.batches {
+            for b in 0..opts.batches as u64 {
                 runs.par_iter_mut()
                     .flatten()
-                    .for_each(|r| r.batch(reference));
+                    .for_each(|r| r.batch(reference, b));
             }
         }
     });

@@ -680,7 +680,7 @@ pub const COMPARE: &[Column] = &[
         "metric",
         Always,
         "",
-        "rmse, bias, samples, nonfinite (only when a side has non-finite trials), time, coverage:M for coverage.csv's measure M (only when both sides have coverage.csv), or cell (a cell that is not comparable: on one side only, run on one side only, or rejected on both)",
+        "rmse, bias, samples, nonfinite (only when a side has non-finite trials), time (unless --no-time), cost:samples, cost:density_evals, cost:light_evals (the timing stream's exact work, when both timing.csv files count it; light only where a side has any), coverage:M for coverage.csv's measure M (only when both sides have coverage.csv), or cell (a cell that is not comparable: on one side only, run on one side only, or rejected on both)",
     ),
     col(
         "channel",
@@ -692,7 +692,7 @@ pub const COMPARE: &[Column] = &[
         "base",
         Always,
         "(metric)",
-        "the baseline's value: rmse √(mean over trials of the mean over channels of sq_err/truth²); bias mean over channels of abs(bias/truth); samples mean view-ray samples per ray; nonfinite share of non-finite trials; time median over batches of ns per ray; coverage covered/events (absolute forms where every truth channel is 0)",
+        "the baseline's value: rmse √(mean over trials of the mean over channels of sq_err/truth²); bias mean over channels of abs(bias/truth); samples mean view-ray samples per ray; nonfinite share of non-finite trials; time median over batches of the time per ray in reference units (of ns per ray for files without a reference); cost:samples, cost:density_evals, cost:light_evals the timing stream's exact work per ray; coverage covered/events (absolute forms where every truth channel is 0)",
     ),
     col("cand", Always, "(metric)", "the candidate's value, as for base"),
     col(
