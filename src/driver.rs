@@ -275,6 +275,10 @@ fn report_into(layout: &RunLayout, m: &mut Manifest, start: Instant) -> Result<(
         layout.abandon();
         return Err(DriverError::Report(e.to_string()));
     }
+    if let Err(e) = crate::compare::proposals::write(&layout.staging) {
+        layout.abandon();
+        return Err(DriverError::Report(e.to_string()));
+    }
     m.phases.report = t.elapsed().as_secs_f64();
     m.end_unix = manifest::now_unix();
     m.wall_seconds = start.elapsed().as_secs_f64();

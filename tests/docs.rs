@@ -141,8 +141,9 @@ fn every_citation_in_src_and_docs_resolves_to_a_file_and_section() {
         let text = std::fs::read_to_string(f).unwrap();
         for (name, secs) in citations(&text) {
             // The Markdown files a run writes are outputs, not citations.
-            use mediabench::report::layout::{COMPARE_MD, REPORT_MD};
-            if secs.is_empty() && (name == REPORT_MD || name == COMPARE_MD) {
+            use mediabench::report::layout::{COMPARE_MD, PROPOSALS_MD, REPORT_MD};
+            if secs.is_empty() && (name == REPORT_MD || name == COMPARE_MD || name == PROPOSALS_MD)
+            {
                 continue;
             }
             // From the repository root; a page of docs/ may also cite its

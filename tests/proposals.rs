@@ -234,3 +234,60 @@ fn p7_per_sample_attenuation_weighs_each_sample_by_its_own_depth() {
         assert_eq!(e.transmittance[ch], q.transmittance[ch]);
     }
 }
+
+/// The embedded experiment `proposals` runs and its report carries the
+/// section: a run on two scenes with 64 trials writes proposals.md and
+/// appends it to report.md, with a verdict line for every change of
+/// every group that ran there (P1, P2, P3, P7 and P9 under m3j; P4; P5;
+/// P6 on grad, whose intervals 0.25 are shorter than L = 0.5).
+#[test]
+fn proposals_run_writes_its_report_section() {
+    let out = common::scratch("proposals", "run");
+    let dir = out.to_str().unwrap();
+    common::mediabench_ok(
+        &[
+            "run",
+            "proposals",
+            "--trials",
+            "64",
+            "--scenes",
+            "grad,point1",
+            "--out",
+            dir,
+        ],
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")),
+    );
+    let section = std::fs::read_to_string(out.join("proposals.md")).unwrap();
+    let report = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert!(section.starts_with("## What each proposed change buys"));
+    assert!(report.contains(&section), "report.md lacks the section");
+    for label in [
+        "m3j-p1",
+        "m3j-p2",
+        "m3j-p3",
+        "m3j-p7",
+        "m3j-p9",
+        "m3j-all",
+        "m3j-corrected",
+        "m2j-p4",
+        "m1s-p5",
+        "m2i-p6",
+    ] {
+        assert!(
+            section.contains(&format!("- **{label}**")),
+            "no verdict for {label}"
+        );
+    }
+    // grad under P1: method 3's 1:1:1 leaves are biased on a linear ramp
+    // and the shared weights are exact, far beyond any noise at 64 trials.
+    let p1 = section.split("### m3j-p1").nth(1).unwrap();
+    let grad = p1.lines().find(|l| l.contains("| grad |")).unwrap();
+    assert!(grad.contains("better"), "{grad}");
+    // Regenerating the report keeps one copy of the section.
+    common::mediabench_ok(&["report", dir], std::path::Path::new("."));
+    let again = std::fs::read_to_string(out.join("report.md")).unwrap();
+    assert_eq!(
+        again.matches("## What each proposed change buys").count(),
+        1
+    );
+}

@@ -32,6 +32,10 @@ pub fn dispatch(cmd: Command) -> Result<u8> {
                 mediabench::merge::MergeError::Input(msg) => anyhow::Error::new(BadInput(msg)),
                 other => anyhow::Error::new(other),
             })?;
+            mediabench::compare::proposals::write(&out).map_err(|e| match e {
+                mediabench::compare::CompareError::Input(msg) => anyhow::Error::new(BadInput(msg)),
+                other => anyhow::Error::new(other),
+            })?;
             println!(
                 "merged {} shards: {} cells -> {}",
                 dirs.len(),

@@ -12,6 +12,12 @@ pub fn run(a: ReportArgs) -> Result<u8> {
         ReportError::Input(bad) => anyhow::Error::new(bad),
         other => anyhow::Error::new(other),
     })?;
+    mediabench::compare::proposals::write(&a.dir).map_err(|e| match e {
+        mediabench::compare::CompareError::Input(msg) => {
+            anyhow::Error::new(mediabench::error::BadInput(msg))
+        }
+        other => anyhow::Error::new(other),
+    })?;
     println!(
         "{}: {} charts, {} and {} in {:.2} s",
         a.dir.display(),

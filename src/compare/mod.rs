@@ -16,6 +16,7 @@ pub mod hypothesis;
 pub mod load;
 pub mod metrics;
 pub mod output;
+pub mod proposals;
 pub mod verdict;
 
 use load::ResultsDir;

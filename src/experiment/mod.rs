@@ -42,7 +42,8 @@ pub const EMBEDDED: &[Embedded] = embedded![
     "error-vs-time",
     "stiff",
     "stoprule",
-    "canonical"
+    "canonical",
+    "proposals"
 ];
 
 /// Scene files the embedded experiments name (`[scenes] files`), embedded

@@ -28,6 +28,7 @@ pub const CANONICAL: &str = outputs::CANONICAL.name;
 pub const CANONICAL_TIMING: &str = outputs::CANONICAL_TIMING.name;
 pub const COMPARE: &str = outputs::COMPARE.name;
 pub const COMPARE_MD: &str = outputs::COMPARE_MD.name;
+pub const PROPOSALS_MD: &str = outputs::PROPOSALS_MD.name;
 pub const MANIFEST: &str = outputs::MANIFEST.name;
 pub const STABILITY: &str = outputs::STABILITY.name;
 pub const REPORT_HTML: &str = outputs::REPORT_HTML.name;

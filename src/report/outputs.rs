@@ -48,6 +48,10 @@ pub enum When {
     Always,
     /// By `mediabench compare` (and `run --baseline`) into the candidate.
     Compare,
+    /// By every run, report and merge of a directory holding the proposed
+    /// changes' cells (`GROUP-base` and `GROUP-X` labels,
+    /// experiments/proposals.toml).
+    Proposals,
 }
 
 /// The kind of run, as far as which files it writes is concerned.
@@ -73,7 +77,7 @@ impl When {
             When::Study => kind.study,
             When::Canonical => kind.canonical,
             When::Always => true,
-            When::Compare => false,
+            When::Compare | When::Proposals => false,
         }
     }
 
@@ -87,6 +91,7 @@ impl When {
             When::Canonical => "the canonical transmittance study (`[canonical]`)",
             When::Always => "every run, study and merge",
             When::Compare => "`mediabench compare` and `run --baseline`, into the candidate",
+            When::Proposals => "runs, reports and merges of directories with proposals cells (`GROUP-base`, `GROUP-X`; experiments/proposals.toml)",
         }
     }
 }
@@ -304,6 +309,18 @@ pub const COMPARE_MD: OutputFile = OutputFile {
     compare: Need::Unused,
 };
 
+pub const PROPOSALS_MD: OutputFile = OutputFile {
+    name: "proposals.md",
+    columns: &[],
+    what: "the section \"What each proposed change buys\" (docs/proposals.md): every `GROUP-X` cell against its scene's `GROUP-base` cell with compare's tests and Holm over the section; also appended to report.md",
+    rows: Rows::Document,
+    written: When::Proposals,
+    merge: Merge::Rebuilt,
+    deterministic: false,
+    report: Need::Unused,
+    compare: Need::Unused,
+};
+
 pub const MANIFEST: OutputFile = OutputFile {
     name: "manifest.json",
     columns: &[],
@@ -354,6 +371,7 @@ pub const FILES: &[OutputFile] = &[
     STABILITY,
     COMPARE,
     COMPARE_MD,
+    PROPOSALS_MD,
     MANIFEST,
     REPORT_HTML,
     REPORT_MD,
