@@ -336,3 +336,34 @@ fn version_defaults_match_the_binary() {
         let _ = writeln!(std::io::stderr(), "live version {ver}: intervals {intervals}, samples {samples}, method {method}, {n} media samples");
     }
 }
+
+#[test]
+fn a_frame_past_the_table_replays_and_repeats_its_pixels() {
+    // P8 (docs/proposals.md §5): absemit, method 1, samples 1 takes one
+    // draw per pixel, so a 200×200 frame takes 40,000 draws and wraps
+    // POV-Ray's 32768-entry table: pixel k + 32768 reuses pixel k's draw.
+    let Some(bin) = povray("a_frame_past_the_table_replays_and_repeats_its_pixels") else {
+        return;
+    };
+    let declares = "Declare=METHOD=1 Declare=SMIN=1 Declare=SMAX=1";
+    let (w, h) = (200, 200);
+    let r = render(&bin, "absemit", w, h, declares, "wrap");
+    let mut args = set_args(declares);
+    args.extend(["--profile", "pov-3.7.0", "--pov-version", "3.7"].map(String::from));
+    let (mine, samples) = replay("absemit", &args, w, h, "wrap");
+    assert_eq!(r.media_samples, 40_000);
+    assert_eq!(samples, r.media_samples);
+    let exact = mine.iter().zip(&r.codes).filter(|(a, b)| a == b).count();
+    assert_eq!(exact, w * h, "every pixel bit-exact past the wrap");
+    // The wrap: pixels 32768.. repeat pixels 0..7232 exactly, in both.
+    for k in 0..(w * h - 32768) {
+        assert_eq!(r.codes[k + 32768], r.codes[k], "POV-Ray pixel {k}");
+        assert_eq!(mine[k + 32768], mine[k], "replay pixel {k}");
+    }
+    let distinct: std::collections::HashSet<[u16; 3]> = r.codes.iter().copied().collect();
+    let _ = writeln!(
+        std::io::stderr(),
+        "live absemit 200x200 m1 s1: {exact}/40000 bit-exact, 7232 pixels repeat pixels 0..7232, {} distinct values",
+        distinct.len()
+    );
+}
