@@ -45,7 +45,8 @@ pub const EMBEDDED: &[Embedded] = embedded![
     "stiff",
     "stoprule",
     "canonical",
-    "modern"
+    "modern",
+    "proposals"
 ];
 
 /// Scene files the embedded experiments name (`[scenes] files`), embedded
