@@ -18,8 +18,8 @@ const SMALL: f64 = f64::from_bits((1023 - 1000) << 52);
 /// ln 2 in two parts: `LN2_HI` has 21 trailing zero bits, so k·LN2_HI is
 /// exact for |k| < 2^21 and e^{−τ + k·ln 2} keeps its precision when τ
 /// and k·ln 2 nearly cancel.
-const LN2_HI: f64 = 6.931_471_803_691_238_164_9e-1;
-const LN2_LO: f64 = 1.908_214_929_270_587_7e-10;
+const LN2_HI: f64 = f64::from_bits(0x3fe6_2e42_fee0_0000);
+const LN2_LO: f64 = f64::from_bits(0x3dea_39ef_3579_3c76);
 
 /// 2^k as an f64: 0 below the subnormals, ∞ above the largest finite.
 #[inline]
@@ -134,7 +134,7 @@ impl Ext {
     pub fn add(&mut self, x: Ext) {
         if x.e == self.e {
             self.m += x.m;
-            if self.e != 0 && !(self.m.abs() <= BIG) {
+            if self.e != 0 && self.m.abs() > BIG {
                 self.renormalise();
             }
         } else {
@@ -210,6 +210,12 @@ mod tests {
             s.mul(1e-300);
         }
         assert!((s.get() - 1.0).abs() < 1e-13, "{s:?}");
+    }
+
+    #[test]
+    fn ln2_in_two_parts() {
+        assert!((LN2_HI + LN2_LO - std::f64::consts::LN_2).abs() <= f64::EPSILON * 0.5);
+        assert_eq!(LN2_HI.to_bits() & ((1 << 21) - 1), 0);
     }
 
     #[test]

@@ -108,11 +108,11 @@ impl Estimator for UnbiasedRayMarching {
             let mut binom = 1.0;
             let mut fact = 1.0;
             let mut c = 1.0;
-            for j in 1..=k {
+            for (j, &ej) in e.iter().enumerate().take(k + 1).skip(1) {
                 binom = binom * (k + 1 - j) as f64 / j as f64;
                 fact *= j as f64;
                 c *= q(j);
-                sum += e[j] / binom / (fact * c);
+                sum += ej / binom / (fact * c);
             }
         }
         let v = l.exp(-tau_c) * sum;
