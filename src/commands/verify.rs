@@ -5,7 +5,7 @@
 use crate::cli::VerifyArgs;
 use anyhow::{Context, Result};
 use mediabench::engine::verify::{verify, write_images, VerifyError};
-use mediabench::engine::{find_binary, version};
+use mediabench::engine::{checksum, find_binary, version};
 use mediabench::error::BadInput;
 use mediabench::sampling::MethodConfig;
 use mediabench::scene::catalogue;
@@ -47,6 +47,7 @@ fn html_escape(s: &str) -> String {
 pub fn run(a: VerifyArgs) -> Result<u8> {
     let binary = engine_binary(&a.engine)?;
     let ver = version(&binary).map_err(|e| BadInput(e.to_string()))?;
+    let sum = checksum(&binary).with_context(|| format!("cannot read {}", binary.display()))?;
     let methods: Vec<String> = a.methods.split(',').map(|m| m.trim().to_string()).collect();
     for m in &methods {
         if !["1", "2", "3"].contains(&m.as_str()) {
@@ -77,14 +78,15 @@ pub fn run(a: VerifyArgs) -> Result<u8> {
     std::fs::create_dir_all(&cells)
         .with_context(|| format!("cannot create {}", cells.display()))?;
     let mut csv = String::from(
-        "scene,method,status,width,height,replay,max_code_diff,pixels_differing,draws_model,draws_povray,draws_agree,trace_s,wall_s,reason\n",
+        "scene,method,status,width,height,replay,max_code_diff,pixels_differing,draws_model,draws_povray,draws_agree,trace_s,startup_s,harness_s,model_s,reason\n",
     );
     let mut html = format!(
         "<!doctype html><meta charset=utf-8><title>mediabench verify</title>\n<h1>Model against binary</h1>\n\
-         <p>engine {} ({}), profile {}, #version {}, camera size {:e}{}</p>\n<table border=1 cellpadding=3>\n\
+         <p>engine {} ({}, {}), profile {}, #version {}, camera size {:e}{}</p>\n<table border=1 cellpadding=3>\n\
          <tr><th>scene<th>method<th>status<th>pixels<th>replay<th>max code diff<th>draws model / POV-Ray<th>reason\n",
         html_escape(&binary.display().to_string()),
         html_escape(&ver),
+        sum,
         a.profile,
         a.pov_version,
         a.camera_size,
@@ -95,6 +97,7 @@ pub fn run(a: VerifyArgs) -> Result<u8> {
         }
     );
     let mut images = String::new();
+    let (mut trace_total, mut harness_total, mut startup_total) = (0.0, 0.0, 0.0);
     let (mut exact, mut differ, mut refused, mut failed) = (0, 0, 0, 0);
     for scene in &scenes {
         for (m, cfg) in methods.iter().zip(&cfgs) {
@@ -108,7 +111,7 @@ pub fn run(a: VerifyArgs) -> Result<u8> {
                         "differs"
                     };
                     let row = format!(
-                        "{},{},{},{},{},{},{},{},{:.3},{:.3}",
+                        "{},{},{},{},{},{},{},{},{:.3},{:.3},{:.6},{:.6}",
                         v.width,
                         v.height,
                         v.mode.name(),
@@ -118,14 +121,19 @@ pub fn run(a: VerifyArgs) -> Result<u8> {
                         v.render.media_samples,
                         v.draws_agree(),
                         v.render.trace.as_secs_f64(),
-                        v.render.wall.as_secs_f64()
+                        v.startup().as_secs_f64(),
+                        v.harness_time.as_secs_f64(),
+                        v.model_time.as_secs_f64()
                     );
+                    trace_total += v.render.trace.as_secs_f64();
+                    harness_total += v.harness_time.as_secs_f64();
+                    startup_total += v.startup().as_secs_f64();
                     (status, row, v.render.exit_note.clone().unwrap_or_default())
                 }
                 Err(VerifyError::Refused(why)) => {
-                    ("refused", ",,,,,,,,,".to_string(), why.reason.clone())
+                    ("refused", ",,,,,,,,,,,".to_string(), why.reason.clone())
                 }
-                Err(e) => ("error", ",,,,,,,,,".to_string(), e.to_string()),
+                Err(e) => ("error", ",,,,,,,,,,,".to_string(), e.to_string()),
             };
             match status {
                 "bit-exact" => exact += 1,
@@ -187,9 +195,16 @@ pub fn run(a: VerifyArgs) -> Result<u8> {
         "{} cells: {exact} bit-exact, {differ} differing, {refused} not renderable by POV-Ray, {failed} failed",
         exact + differ + refused + failed
     );
+    let timing = format!(
+        "POV-Ray trace time {trace_total:.3} s, start-up and shutdown {startup_total:.3} s, harness {harness_total:.3} s \
+         ({:.1}% of trace time); every render restarts POV-Ray's random table, so repeating a render repeats it exactly",
+        if trace_total > 0.0 { 100.0 * harness_total / trace_total } else { 0.0 }
+    );
+    println!("{timing}");
     let _ = writeln!(
         html,
-        "</table>\n<p>{summary}</p>\n<h2>Differing cells</h2>\n{images}"
+        "</table>\n<p>{summary}</p>\n<p>{}</p>\n<h2>Differing cells</h2>\n{images}",
+        html_escape(&timing)
     );
     mediabench::fsutil::write_atomic(&a.out.join("verify.csv"), csv.as_bytes())?;
     mediabench::fsutil::write_atomic(&a.out.join("verify.html"), html.as_bytes())?;

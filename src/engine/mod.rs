@@ -8,4 +8,4 @@ pub mod render;
 pub mod verify;
 
 pub use export::{export, ExportOptions, Refusal, CAMERA_SIZE};
-pub use render::{find_binary, render, version, Render, RenderError};
+pub use render::{checksum, find_binary, render, version, Render, RenderError};

@@ -160,6 +160,16 @@ pub fn version(binary: &Path) -> Result<String, RenderError> {
         })
 }
 
+/// The binary's checksum: FNV-1a (64-bit) of its bytes, as hex. (A
+/// wrapper script's checksum is the script's.)
+pub fn checksum(binary: &Path) -> std::io::Result<String> {
+    let bytes = std::fs::read(binary)?;
+    Ok(format!(
+        "fnv1a64:{:016x}",
+        crate::reference::cache::fnv1a64(&bytes)
+    ))
+}
+
 /// `name` as a path: itself when it names a file, else searched on PATH.
 pub fn find_binary(name: &str) -> Option<PathBuf> {
     let p = Path::new(name);

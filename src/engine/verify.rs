@@ -64,6 +64,19 @@ pub struct Verified {
     pub max_code_diff: u16,
     /// Pixels with any channel different.
     pub pixels_differing: usize,
+    /// The model's replays (size prediction and comparison).
+    pub model_time: std::time::Duration,
+    /// The harness's own time: export, file writing, PNG decoding and
+    /// bookkeeping (the whole cell less the render process and the model).
+    pub harness_time: std::time::Duration,
+}
+
+impl Verified {
+    /// POV-Ray's start-up and shutdown: the render's wall time less its
+    /// trace time.
+    pub fn startup(&self) -> std::time::Duration {
+        self.render.wall.saturating_sub(self.render.trace)
+    }
 }
 
 impl Verified {
@@ -131,6 +144,7 @@ pub fn verify(
     dir: &Path,
     camera_size: f64,
 ) -> Result<Verified, VerifyError> {
+    let start = std::time::Instant::now();
     let opts = ExportOptions {
         settings: cfg.settings,
         pov_version: cfg.pov_version,
@@ -138,17 +152,23 @@ pub fn verify(
     };
     let text = export(scene, &opts)?;
     let plan = Plan::new(scene, cfg)?;
+    let t_model = std::time::Instant::now();
     let (w, h) = data_size(&plan);
+    let mut model_time = t_model.elapsed();
     std::fs::create_dir_all(dir)?;
     let pov = dir.join("scene.pov");
     crate::fsutil::write_atomic(&pov, text.as_bytes())?;
     let out = dir.join("render.png");
     let r = render(binary, &pov, &out, w, h, &[])?;
+    let t_model = std::time::Instant::now();
     let model = replay(&plan, w, h);
+    model_time += t_model.elapsed();
     let (d, n) = code_diff(&r.codes, &model.codes());
     let mut best = (model, ReplayMode::Ray, d, n);
     if d != 0 || best.0.media_samples != r.media_samples {
+        let t_model = std::time::Instant::now();
         let cam = replay_camera(scene, cfg, w, h, camera_size)?;
+        model_time += t_model.elapsed();
         let (d2, n2) = code_diff(&r.codes, &cam.codes());
         let agrees = cam.media_samples == r.media_samples;
         if (d2, !agrees) < (best.2, best.0.media_samples != r.media_samples) {
@@ -156,7 +176,13 @@ pub fn verify(
         }
     }
     let (model, mode, max_code_diff, pixels_differing) = best;
+    let harness_time = start
+        .elapsed()
+        .saturating_sub(r.wall)
+        .saturating_sub(model_time);
     Ok(Verified {
+        model_time,
+        harness_time,
         width: w,
         height: h,
         render: r,
