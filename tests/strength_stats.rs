@@ -199,8 +199,8 @@ fn a_summary_against_hand_computed_values() {
     }
     // Squared errors: (1+1+9)/3, (1+1+16)/3, (0+4+4)/3.
     let mse: [f64; 3] = [11.0 / 3.0, 6.0, 8.0 / 3.0];
-    for c in 0..3 {
-        assert!(close(s.rmse[c], mse[c].sqrt()), "rmse {c}");
+    for (c, (got, want)) in s.rmse.iter().zip(mse).enumerate() {
+        assert!(close(*got, want.sqrt()), "rmse {c}");
     }
     // Relative metrics divide by |truth|; the green truth is 0.
     assert_eq!(s.rel_bias, [Some(0.5), None, Some(0.0)]);
