@@ -33,6 +33,15 @@ const N: u64 = 200_000;
 const MAX_LOOKUPS: u64 = 400_000;
 const MIN_N: u64 = 2;
 
+/// A ray's majorant pieces and reference optical depth with its error,
+/// kept while its tests run.
+type Cached = (
+    usize,
+    Vec<mediabench::scene::majorant::Piece>,
+    [f64; 3],
+    [f64; 3],
+);
+
 /// One ray to check: its scene, kind, line and length.
 struct Line {
     scene: String,
@@ -131,12 +140,7 @@ fn every_unbiased_estimator_matches_the_reference_on_every_scene_ray() {
     let mut failures = Vec::new();
     let mut fewest = u64::MAX;
     let (mut nontrivial, mut deep) = (0usize, 0usize);
-    let mut cache: Option<(
-        usize,
-        Vec<mediabench::scene::majorant::Piece>,
-        [f64; 3],
-        [f64; 3],
-    )> = None;
+    let mut cache: Option<Cached> = None;
     let all = catalogue::all().expect("the catalogue loads");
     let start = std::time::Instant::now();
     for (k, &(li, c, e)) in tests.iter().enumerate() {
