@@ -4,6 +4,7 @@
 //! switch's rule on a case where the answer is known in closed form, and
 //! that POV-Ray's behaviour (the switch off) differs, so the test sees the
 //! rule act. All are deterministic (fixed seeds or fixed streams).
+#![allow(clippy::needless_range_loop)]
 mod common;
 
 use common::{config, plan, scene};

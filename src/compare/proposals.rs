@@ -140,8 +140,10 @@ fn pct(x: f64) -> String {
 }
 
 fn num(x: Option<f64>) -> String {
+    if x == Some(0.0) {
+        return "0".into();
+    }
     match x {
-        Some(v) if v == 0.0 => "0".into(),
         Some(v) if v.is_finite() && (v.abs() >= 1e4 || v.abs() < 1e-3) => format!("{v:.2e}"),
         Some(v) if v.is_finite() => format!("{v:.4}"),
         Some(v) => format!("{v}"),
