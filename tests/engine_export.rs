@@ -81,13 +81,8 @@ fn every_catalogue_scene_exports_or_is_refused_with_its_reason() {
                 // of two, put back in the colour map.
                 for f in text.match_indices("function { min(max(") {
                     let rest = &text[f.0..];
-                    let m: f64 = rest
-                        .split("/")
-                        .nth(1)
-                        .and_then(|t| t.split_whitespace().next())
-                        .unwrap()
-                        .parse()
-                        .unwrap();
+                    let body = &rest[..rest.find(" }").unwrap()];
+                    let m: f64 = body.rsplit_once(")/").unwrap().1.parse().unwrap();
                     assert_eq!(m.log2().fract(), 0.0, "{}: M = {m}", scene.name);
                 }
             }
