@@ -140,7 +140,7 @@ fn bad_keywords_and_switches_on_the_command_line() {
             "At least one sample per interval",
         ),
         (
-            vec!["show", "absemit", "--set", "method=4"],
+            vec!["show", "absemit", "--set", "method=9"],
             "Sample method choices are 1, 2, or 3.",
         ),
         (vec!["show", "absemit", "--set", "sample=4"], "allowed:"),
@@ -222,7 +222,7 @@ fn experiment_errors_name_file_line_field_and_touch_nothing() {
         ),
         (
             "value",
-            GOOD_EXP.replace("method = 1", "method = 7"),
+            GOOD_EXP.replace("method = 1", "method = 9"),
             &["e.toml:9:", "Sample method choices are 1, 2, or 3."],
         ),
         (
