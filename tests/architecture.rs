@@ -10,7 +10,9 @@ use std::path::Path;
 /// layer, never on one of its own layer or above.
 const LAYERS: &[&[&str]] = &[
     // Foundations: no dependencies inside the crate (but `error` on `input`).
-    &["color", "sum", "seed", "input", "fsutil", "uniform", "progress"],
+    &[
+        "color", "sum", "seed", "input", "fsutil", "uniform", "progress",
+    ],
     &["error"],
     // The scene description: geometry, patterns, media, lights, keywords.
     &["scene"],
