@@ -21,6 +21,8 @@ pub struct Cli {
 }
 
 #[derive(Subcommand, Debug)]
+// One value per process, parsed once: boxing the largest variant buys nothing.
+#[allow(clippy::large_enum_variant)]
 pub enum Command {
     /// Run experiments and write CSV tables, charts and a report.
     #[command(

@@ -270,7 +270,8 @@ fn methods_keep_the_listed_methods() {
     .collect();
     assert_eq!(manifest_labels(&manifest(&dir)), want);
     assert_eq!(set(column(&s, "config")), set(want));
-    for bad in ["4", "x", "0"] {
+    // 9 is no registered estimator (4 to 8 are the whole-ray estimators).
+    for bad in ["9", "x", "0"] {
         let o = mb(&["run", "absemit", "--methods", bad], &d);
         assert_eq!(o.status.code(), Some(2), "--methods {bad}");
         assert!(String::from_utf8_lossy(&o.stderr).contains("--methods"));

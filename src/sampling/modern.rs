@@ -463,8 +463,8 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         if m.grey {
             v = [v[0]; 3];
         }
-        for c in 0..3 {
-            chain.w[c] *= v[c];
+        for (wc, vc) in chain.w.iter_mut().zip(v.iter()) {
+            *wc *= vc;
         }
     }
 

@@ -50,8 +50,8 @@ impl ViewEstimator for Tracking {
                 let k = t.coeffs(tc);
                 let f = t.source(&k, tc);
                 add_scaled(&mut l, 1.0 / rate, mul(w, f));
-                for c in 0..3 {
-                    w[c] *= 1.0 - k.sigma_t[c] / rate;
+                for (wc, st) in w.iter_mut().zip(k.sigma_t.iter()) {
+                    *wc *= 1.0 - st / rate;
                 }
                 let big = w.iter().fold(0.0f64, |a, v| a.max(v.abs()));
                 if big < modern::ROULETTE {
