@@ -7,6 +7,9 @@
 
 use mediabench::sampling::profile::{PovVersion, ProfileId, Switches, SWITCHES};
 
+/// The `values` text of the switches that name a transmittance estimator.
+const TRANSMITTANCE: &str = "a transmittance estimator (docs/transmittance.md)";
+
 /// The first profile's switches, the state each case starts from.
 fn base() -> Switches {
     ProfileId::ALL[0].switches()
@@ -19,6 +22,13 @@ fn values_of(values: &str) -> Vec<String> {
         "true | false" => vec!["true".into(), "false".into()],
         "integer >= 1" => vec!["1".into(), "7".into(), "100000".into()],
         "number > 0" => vec!["1e7".into(), "2e10".into(), "0.5".into()],
+        "off | length > 0" => vec!["off".into(), "0.5".into(), "2".into()],
+        // The whole-ray estimators' transmittance switches take any row
+        // of the transmittance registry.
+        TRANSMITTANCE => mediabench::transmittance::REGISTRY
+            .iter()
+            .map(|e| e.name.to_string())
+            .collect(),
         list => list.split(" | ").map(String::from).collect(),
     }
 }
@@ -34,7 +44,7 @@ fn every_listed_value_of_every_switch_is_set_and_read_back() {
             sw.set(info.name, v)
                 .unwrap_or_else(|e| panic!("{} = {v}: {e}", info.name));
             let got = sw.get(info.name).unwrap();
-            if info.values == "number > 0" {
+            if info.values == "number > 0" || (info.values == "off | length > 0" && v != "off") {
                 assert_eq!(got.parse::<f64>().unwrap(), v.parse::<f64>().unwrap());
             } else {
                 assert_eq!(&got, v, "switch {}", info.name);
@@ -76,7 +86,14 @@ fn bad_values_are_refused_with_the_allowed_list() {
             let err = sw
                 .set(info.name, bad)
                 .expect_err(&format!("{} = {bad:?}", info.name));
-            assert_eq!(err.allowed, info.values);
+            // A transmittance switch lists the registry's names, the
+            // others their table's `values`.
+            let allowed = if info.values == TRANSMITTANCE {
+                mediabench::transmittance::names()
+            } else {
+                info.values.to_string()
+            };
+            assert_eq!(err.allowed, allowed);
             assert_eq!(err.name, info.name);
         }
         assert_eq!(

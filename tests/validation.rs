@@ -50,7 +50,10 @@ fn samples_max_below_min() {
 
 #[test]
 fn method_outside_one_to_three() {
-    for v in ["0", "4"] {
+    // POV-Ray's message for a method number no estimator has: 4 to 8 are
+    // the harness's whole-ray estimators (docs/radiance.md), so 9 is the
+    // first number outside the registry.
+    for v in ["0", "9"] {
         let (_, msg) = error(ProfileId::Pov38, &[("method", v)]);
         assert_eq!(msg, "Sample method choices are 1, 2, or 3.");
     }
