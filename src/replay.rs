@@ -91,7 +91,7 @@ pub fn replay_camera(
 
 /// Image axes for a view direction: +x and +y for +z, otherwise an
 /// orthonormal pair perpendicular to it.
-fn image_axes(d: Vec3) -> (Vec3, Vec3) {
+pub fn image_axes(d: Vec3) -> (Vec3, Vec3) {
     if d.x == 0.0 && d.y == 0.0 {
         return (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0));
     }

@@ -484,30 +484,8 @@ fn degrees(c: f64) -> f64 {
     d0
 }
 
-/// Image axes for a view direction: +x and +y for +z, otherwise an
-/// orthonormal pair perpendicular to it (as `replay_camera` takes them).
-pub fn image_axes(d: Vec3) -> (Vec3, Vec3) {
-    if d.x == 0.0 && d.y == 0.0 {
-        return (Vec3::new(1.0, 0.0, 0.0), Vec3::new(0.0, 1.0, 0.0));
-    }
-    let helper = if d.y.abs() < 0.9 {
-        Vec3::new(0.0, 1.0, 0.0)
-    } else {
-        Vec3::new(1.0, 0.0, 0.0)
-    };
-    let right = Vec3::new(
-        helper.y * d.z - helper.z * d.y,
-        helper.z * d.x - helper.x * d.z,
-        helper.x * d.y - helper.y * d.x,
-    )
-    .normalized();
-    let up = Vec3::new(
-        d.y * right.z - d.z * right.y,
-        d.z * right.x - d.x * right.z,
-        d.x * right.y - d.y * right.x,
-    );
-    (right, up)
-}
+/// Image axes for a view direction, as the replay's camera takes them.
+pub use crate::replay::image_axes;
 
 fn vec(v: Vec3) -> String {
     format!(
