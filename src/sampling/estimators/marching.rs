@@ -12,9 +12,7 @@
 use super::{Placement, ViewEstimator};
 use crate::color::Channel;
 use crate::sampling::modern;
-use crate::sampling::profile::Switches;
-use crate::sampling::settings::Resolved;
-use crate::sampling::tracer::{Along, IvState, Tracer};
+use crate::sampling::tracer::{IvState, Tracer};
 use crate::sampling::uniform::Uniform;
 
 /// Stratified ray marching.
@@ -36,28 +34,5 @@ impl ViewEstimator for Marching {
         t.finish(l, tr);
     }
 
-    fn shadow<T: Channel, U: Uniform>(
-        t: &mut Tracer<'_, T, U>,
-        along: Along,
-        ivs: &mut [IvState<T>],
-    ) {
-        // Never reached: a whole-ray estimator casts its shadow rays with
-        // the configured transmittance estimator, not through the
-        // intervals. Method 1's shadow sampling keeps the seam total.
-        t.regular_shadow::<Self>(along, ivs);
-    }
-
-    #[inline(always)]
-    fn position(_j: u32, _n: u32, r: f64, _control: &Resolved, _sw: &Switches) -> f64 {
-        r
-    }
-
-    /// No fixed per-interval minimum: the budget is per ray (`samples`).
-    fn base_samples(_control: &Resolved, _sw: &Switches) -> u64 {
-        0
-    }
-
-    fn exps_per_subinterval(_sw: &Switches) -> u64 {
-        0
-    }
+    super::whole_ray_interval_items!();
 }

@@ -83,6 +83,51 @@ pub(crate) trait ViewEstimator {
     fn exps_per_subinterval(sw: &Switches) -> u64;
 }
 
+/// The interval items a whole-ray estimator (methods 4 to 8) has but
+/// never uses: it samples the whole ray in `view` and casts its shadow
+/// rays with its transmittance estimator, so these items only keep the
+/// seam total. One definition for all of them; POV-Ray's methods write
+/// their own.
+macro_rules! whole_ray_interval_items {
+    () => {
+        fn shadow<T: $crate::color::Channel, U: $crate::sampling::Uniform>(
+            t: &mut $crate::sampling::tracer::Tracer<'_, T, U>,
+            along: $crate::sampling::tracer::Along,
+            ivs: &mut [$crate::sampling::tracer::IvState<T>],
+        ) {
+            // Never reached: a whole-ray estimator casts its shadow rays
+            // with the configured transmittance estimator, not through
+            // the intervals. Method 1's shadow sampling keeps the seam
+            // total.
+            t.regular_shadow::<Self>(along, ivs);
+        }
+
+        #[inline(always)]
+        fn position(
+            _j: u32,
+            _n: u32,
+            r: f64,
+            _control: &$crate::sampling::settings::Resolved,
+            _sw: &$crate::sampling::profile::Switches,
+        ) -> f64 {
+            r
+        }
+
+        /// No fixed per-interval minimum: the budget is per ray (`samples`).
+        fn base_samples(
+            _control: &$crate::sampling::settings::Resolved,
+            _sw: &$crate::sampling::profile::Switches,
+        ) -> u64 {
+            0
+        }
+
+        fn exps_per_subinterval(_sw: &$crate::sampling::profile::Switches) -> u64 {
+            0
+        }
+    };
+}
+pub(crate) use whole_ray_interval_items;
+
 /// Declares each registered estimator's file as a module of this one.
 macro_rules! declare_modules {
     (() $($variant:ident = $number:literal => $file:ident :: $ty:ident, $doc:literal;)*) => {
