@@ -152,6 +152,17 @@ pub fn bare_transmittance(
 /// walk in order made their lookups about a third cheaper than the
 /// estimators' (docs/performance.md). The draws, logarithms and
 /// exponentials are [`bare_transmittance`]'s.
+///
+/// Each lookup waits for its draw, as an estimator's lookup waits for the
+/// uniform that places it (a flight's, a power-series point's, a
+/// stratum's jitter): its position is `at[i] + 0·ξ_i`, the same value
+/// (ξ_i is finite), computed after the draw. Without that the loop could
+/// evaluate σ_t at positions known in advance while its draws were still
+/// running, an overlap no estimator has. Lookups past the last draw (the
+/// fixed points of POV-Ray's scheme at jitter 0, the later points of a
+/// comb) wait for nothing. The trackers' positions also wait for the
+/// flight's logarithm and the previous position, which this loop leaves
+/// out, so their ratios stay the harsher figures.
 #[inline(never)]
 pub fn bare_transmittance_at(
     p: &crate::transmittance::Problem,
@@ -166,7 +177,7 @@ pub fn bare_transmittance_at(
         let e = if i < w.lns { -(1.0 - x).ln() } else { x };
         let v = if i < w.exps { (-e).exp() } else { e };
         acc += match at.get(i as usize) {
-            Some(&t) => (p.sigma)(t) * v,
+            Some(&t) => (p.sigma)(t + 0.0 * x) * v,
             None => v,
         };
     }

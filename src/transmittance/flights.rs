@@ -99,7 +99,15 @@ impl<'p, F: Fn(usize, &Piece) -> f64> Flights<'p, F> {
         }
         let mut e = l.exp1(u);
         loop {
-            let lo = self.t.max(self.t0);
+            // max(t, t₀), which is t itself after the first flight of a
+            // piece: the test is predicted and keeps the max off the
+            // chain from one collision's position to the next (the same
+            // value: max returns t whenever t ≥ t₀).
+            let lo = if self.t >= self.t0 {
+                self.t
+            } else {
+                self.t.max(self.t0)
+            };
             let hi = self.hi;
             let rate = self.r;
             if hi > lo && rate > 0.0 {

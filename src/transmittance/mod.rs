@@ -82,7 +82,15 @@ impl Problem<'_> {
     /// estimators without a majorant: ⌈τ̄⌉ (the expected number of
     /// tentative collisions of delta and ratio tracking), at least 1.
     pub fn matched_lookups(&self) -> u64 {
-        let n = self.majorant_depth().ceil();
+        let d = self.majorant_depth();
+        if d > 0.0 && d <= 1e15 {
+            // ⌈d⌉ from the truncation, exact below 2^53: the same count
+            // as `f64::ceil`, without its libm call (the release build's
+            // x86-64 baseline has no rounding instruction).
+            let t = d as u64;
+            return if (t as f64) < d { t + 1 } else { t };
+        }
+        let n = d.ceil();
         if n.is_finite() && n >= 1.0 {
             n.min(1e15) as u64
         } else {

@@ -53,10 +53,16 @@ impl Estimator for PseriesCumulative {
             if a <= rho {
                 break;
             }
-            let ra = 1.0 / a;
-            rho *= ra;
             w.mul(step);
-            w.mul(ra);
+            if a < 1.0 {
+                // Where a = 1 (every step while |W·w| ≥ 1) the division,
+                // ρ·1 and W·1 change nothing, so they are skipped: the
+                // same values without a division on the chain from one
+                // step's W to the next.
+                let ra = 1.0 / a;
+                rho *= ra;
+                w.mul(ra);
+            }
         }
         let v = sum.times_exp_neg(&mut l, tau, scale);
         l.done(v)
