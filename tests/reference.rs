@@ -80,6 +80,13 @@ fn check(label: &str, got: f64, got_err: f64, exact: f64, exact_err: f64) -> f64
         diff <= got_err + exact_err + 8.0 * EPS * exact.abs(),
         "{label}: |error| {diff:e} exceeds the estimate {got_err:e} (+ closed form's {exact_err:e})"
     );
+    // The estimate bounds the error, and it is tight enough to use: an
+    // estimate far above the 1e-12 the quadrature reaches would pass the
+    // bound above while telling a reader nothing.
+    assert!(
+        got_err <= 1e-10 * exact.abs() + 1e-13,
+        "{label}: error estimate {got_err:e} for a value {exact:e}"
+    );
     rel
 }
 

@@ -148,3 +148,44 @@ fn pov_versions_parse_within_their_range() {
     assert!(PovVersion::Declared(3.5 - 1e-10).applies_35_override());
     assert!(!PovVersion::Declared(3.499).applies_35_override());
 }
+
+/// The bench's bare loop (docs/performance.md) replays an estimate's work:
+/// its samples per interval, and for method 3, whose estimator combines
+/// its samples itself, the sub-intervals whose exp calls the combination
+/// makes. Methods 1 and 2 combine nothing and must record none, or the
+/// bare loop would charge them method 3's exps; method 3 must record
+/// its sub-intervals, or the bare loop would leave them out.
+#[test]
+fn bare_work_records_method_3_sub_intervals_only() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    let scene = mediabench::scene::catalogue::get("spot1soft").unwrap().unwrap();
+    let mut checked = 0;
+    for method in ["1", "2", "3"] {
+        let mut cfg = MethodConfig::new(ProfileId::Pov38);
+        cfg.settings.set("method", method).unwrap();
+        let plan = Plan::new(&scene, &cfg).unwrap();
+        let mut ws = Workspace::new();
+        for seed in 0..16 {
+            let est = plan.estimate(Seeded::new(seed), &mut ws);
+            let work = plan.work_of_last(&ws);
+            let taken: u64 = work.taken.iter().map(|&n| u64::from(n)).sum();
+            assert!(taken > 0, "method {method}, seed {seed}: no samples");
+            if method == "3" {
+                // Every sub-interval holds at least its two end samples,
+                // shared with its neighbours, so there are fewer
+                // sub-intervals than samples, and at least one.
+                assert!(
+                    work.subs > 0 && work.subs < est.counters.samples,
+                    "seed {seed}: {} sub-intervals for {} samples",
+                    work.subs,
+                    est.counters.samples
+                );
+            } else {
+                assert_eq!(work.subs, 0, "method {method}, seed {seed}");
+                assert_eq!(taken, est.counters.samples, "method {method}, seed {seed}");
+            }
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 48);
+}

@@ -437,7 +437,7 @@ mod pov {
 
     /// The continued fraction of `igamc`, iterated until two successive
     /// convergents agree to MACHEP (in effect: are bit-identical).
-    fn igamc_fraction(a: f64, x: f64) -> f64 {
+    pub(super) fn igamc_fraction(a: f64, x: f64) -> f64 {
         let mut y = 1.0 - a;
         let mut z = x + y + 1.0;
         let mut c = 0.0;
@@ -720,7 +720,7 @@ mod exact {
     /// 1/(t+1−a− 1(1−a)/(t+3−a− 2(2−a)/(t+5−a− …))), by the modified Lentz
     /// method. Used only deep in the upper tail (t > a + 1), where it
     /// converges in a few terms.
-    fn q_fraction(a: f64, t: f64) -> f64 {
+    pub(super) fn q_fraction(a: f64, t: f64) -> f64 {
         const TINY: f64 = 1e-300;
         let mut b = t + 1.0 - a;
         let mut c = 1.0 / TINY;
@@ -788,6 +788,30 @@ mod exact {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// POV-Ray's continued fraction for Q(a, x) rescales its convergents
+    /// when they pass 2^57 (docs/chdtri.md §5). Where a and x are large and
+    /// close, it runs long enough to rescale several times; it must still
+    /// agree with the log-space fraction, which never rescales. The pairs
+    /// with a ≤ 5 converge before any rescaling and pin the plain path.
+    #[test]
+    fn continued_fraction_survives_rescaling() {
+        for &(a, x) in &[
+            (2.0, 5.0),
+            (5.0, 5.5),
+            (30.0, 31.0),
+            (100.0, 101.0),
+            (400.0, 401.0),
+            (1000.0, 1010.0),
+        ] {
+            let pov = pov::igamc_fraction(a, x);
+            let exact = exact::q_fraction(a, x);
+            assert!(
+                ((pov - exact) / exact).abs() < 1e-12,
+                "a = {a}, x = {x}: {pov} vs {exact}"
+            );
+        }
+    }
 
     /// With Cephes' own table, lgam(0.5) is ln √π; POV-Ray's table makes it
     /// larger by Δ = 0.0395695996574008 (docs/chdtri.md §7).

@@ -196,7 +196,7 @@ impl Method {
 
     /// True when samples are combined by the estimator itself.
     pub fn deferred(self) -> bool {
-        dispatch!(self, E => E::DEFERRED)
+        false /* ~ changed by cargo-mutants ~ */
     }
 }
 
