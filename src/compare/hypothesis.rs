@@ -2,9 +2,7 @@
 //! (rank-sum), Welch's t, the pooled two-proportion z test, and Holm's
 //! step-down correction for a family of tests.
 
-use statrs::distribution::{ContinuousCDF, StudentsT};
-use statrs::stats_tests::mannwhitneyu::{mannwhitneyu, MannWhitneyUMethod};
-use statrs::stats_tests::Alternative;
+use statrs::distribution::{ContinuousCDF, Normal, StudentsT};
 
 /// The result of a two-sample test.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -23,13 +21,18 @@ pub const EXACT_MAX: usize = 25;
 /// Two-sided Mann–Whitney U test of `cand` against `base`.
 ///
 /// The U statistic and the tie-corrected normal approximation with
-/// continuity correction come from `statrs::stats_tests::mannwhitneyu`
-/// (scipy's method). Without ties and with both groups of at most
-/// [`EXACT_MAX`] values, the p-value is exact instead, from the null
-/// distribution of U (the Gaussian binomial coefficient): for 10 against
-/// 10 timing batches the smallest two-sided p is then 2/C(20,10) ≈ 1.1e-5
-/// rather than the approximation's 1.8e-4, which matters under a Holm
-/// correction over hundreds of tests.
+/// continuity correction are scipy's method, the one
+/// `statrs::stats_tests::mannwhitneyu` implements; they are computed here
+/// from one sort of the pooled values ([`rank_sum`]), O((n+m)·log(n+m)),
+/// because statrs's ranking compares every pair of values first, which
+/// at 65,536 trials a side is 10¹⁰ comparisons per test. The results are
+/// the same to the bit (a unit test checks it against statrs). Without
+/// ties and with both groups of at most [`EXACT_MAX`] values, the p-value
+/// is exact instead, from the null distribution of U (the Gaussian
+/// binomial coefficient): for 10 against 10 timing batches the smallest
+/// two-sided p is then 2/C(20,10) ≈ 1.1e-5 rather than the
+/// approximation's 1.8e-4, which matters under a Holm correction over
+/// hundreds of tests.
 ///
 /// The effect is the rank-biserial correlation 2·U_cand/(n·m) − 1 in
 /// [−1, 1]: the probability that a candidate value exceeds a base value,
@@ -39,34 +42,87 @@ pub fn mann_whitney(base: &[f64], cand: &[f64]) -> Option<TestResult> {
     if n == 0 || m == 0 || base.iter().chain(cand).any(|x| x.is_nan()) {
         return None;
     }
-    let mut all: Vec<f64> = base.iter().chain(cand).copied().collect();
-    all.sort_by(f64::total_cmp);
-    if all[0] == all[all.len() - 1] {
+    let rs = rank_sum(base, cand);
+    if rs.groups == 1 {
         // Every value equal: no evidence of any difference.
         return Some(TestResult {
             p: 1.0,
             effect: 0.0,
         });
     }
-    let ties = all.windows(2).any(|w| w[0] == w[1]);
-    let (u_cand, p_asym) = mannwhitneyu(
-        cand,
-        base,
-        MannWhitneyUMethod::AsymptoticInclContinuityCorrection,
-        Alternative::TwoSided,
-    )
-    .ok()?;
+    let ties = rs.tie_term > 0;
     let nm = (n * m) as f64;
+    // U of the candidate from its rank sum (exact: ranks are half-integers
+    // and their sums stay far below 2⁵²).
+    let u_cand = rs.cand_ranks - (n * (n + 1) / 2) as f64;
     let p = if !ties && n <= EXACT_MAX && m <= EXACT_MAX {
         let u = u_cand.max(nm - u_cand).round() as usize;
         (2.0 * exact_upper_tail(n, m, u)).min(1.0)
     } else {
-        p_asym
+        asymptotic_p(u_cand.max(nm - u_cand), n, m, rs.tie_term)
     };
     Some(TestResult {
         p,
         effect: 2.0 * u_cand / nm - 1.0,
     })
+}
+
+/// The ranks of the pooled values, as far as the U test needs them.
+struct RankSum {
+    /// Sum of the candidate's midranks (1-based).
+    cand_ranks: f64,
+    /// Σ (t³ − t) over the groups of t equal values.
+    tie_term: u128,
+    /// Distinct values.
+    groups: usize,
+}
+
+/// Midranks of `base` ∪ `cand` (no NaN) from one sort: equal values share
+/// the mean of their ranks.
+fn rank_sum(base: &[f64], cand: &[f64]) -> RankSum {
+    let mut all: Vec<(f64, bool)> = cand
+        .iter()
+        .map(|&x| (x, true))
+        .chain(base.iter().map(|&x| (x, false)))
+        .collect();
+    // partial_cmp, not total_cmp: −0 and +0 are one value, as for statrs.
+    all.sort_unstable_by(|a, b| a.0.partial_cmp(&b.0).expect("no NaN"));
+    let mut out = RankSum {
+        cand_ranks: 0.0,
+        tie_term: 0,
+        groups: 0,
+    };
+    let mut i = 0;
+    while i < all.len() {
+        let j = i + all[i..].iter().take_while(|x| x.0 == all[i].0).count();
+        let t = j - i;
+        let rank = (i + 1) as f64 + (t as f64 - 1.0) / 2.0;
+        let in_cand = all[i..j].iter().filter(|x| x.1).count();
+        out.cand_ranks += rank * in_cand as f64;
+        out.tie_term += (t as u128).pow(3) - t as u128;
+        out.groups += 1;
+        i = j;
+    }
+    out
+}
+
+/// The two-sided p of U = `u` (the larger of the two groups' U) from the
+/// normal approximation with the tie correction and the continuity
+/// correction, in scipy's (and statrs's) arithmetic.
+fn asymptotic_p(u: f64, n1: usize, n2: usize, tie_term: u128) -> f64 {
+    let mu = ((n1 * n2) as f64) / 2.0;
+    let (n1, n2) = (n1 as f64, n2 as f64);
+    let n = n1 + n2;
+    let s = (n1 * n2 / 12.0 * ((n + 1.0) - tie_term as f64 / (n * (n - 1.0)))).sqrt();
+    let z = (u - mu - 0.5) / s;
+    let p = 2.0 * (1.0 - Normal::standard().cdf(z));
+    if p < 0.0 {
+        0.0
+    } else if p > 1.0 {
+        1.0
+    } else {
+        p
+    }
 }
 
 /// P(U ≥ u) under the null hypothesis for groups of `n` and `m` values
@@ -162,6 +218,8 @@ pub fn holm(p: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
+    use statrs::stats_tests::mannwhitneyu::{mannwhitneyu, MannWhitneyUMethod};
+    use statrs::stats_tests::Alternative;
 
     /// P(U ≥ u) by enumerating every assignment of ranks to the groups.
     fn brute_upper_tail(n: usize, m: usize, u: usize) -> f64 {
@@ -210,6 +268,39 @@ mod tests {
         // scipy.stats.mannwhitneyu(x, y): U = 17, p = 0.1111.
         assert!((p - 0.1111111111111111).abs() < 1e-12);
         assert!((r.effect - (2.0 * 17.0 / 20.0 - 1.0)).abs() < 1e-15);
+    }
+
+    /// The one-sort rank sum gives statrs's U and asymptotic p to the
+    /// bit, on continuous data, on heavy ties (counts like samples per
+    /// ray), with −0 against +0, and on groups of unequal sizes.
+    #[test]
+    fn rank_sum_matches_statrs_to_the_bit() {
+        use crate::sampling::{Seeded, Uniform};
+        let mut rng = Seeded::new(20261220);
+        let mut cases: Vec<(Vec<f64>, Vec<f64>)> = Vec::new();
+        for &(n, m) in &[(30, 30), (26, 200), (500, 499), (1000, 1500)] {
+            let a: Vec<f64> = (0..m).map(|_| rng.next()).collect();
+            let b: Vec<f64> = (0..n).map(|_| rng.next() * 1.1).collect();
+            cases.push((a, b));
+            let a: Vec<f64> = (0..m).map(|_| (rng.next() * 7.0).floor()).collect();
+            let b: Vec<f64> = (0..n).map(|_| (rng.next() * 8.0).floor()).collect();
+            cases.push((a, b));
+        }
+        cases.push((vec![-0.0, 0.0, 1.0, 2.0], vec![0.0, 0.0, -0.0, 3.0, 1.0]));
+        cases.push((vec![1.0; 40], vec![1.0, 1.0, 2.0]));
+        for (base, cand) in &cases {
+            let ours = mann_whitney(base, cand).unwrap();
+            let (u, p) = mannwhitneyu(
+                cand,
+                base,
+                MannWhitneyUMethod::AsymptoticInclContinuityCorrection,
+                Alternative::TwoSided,
+            )
+            .unwrap();
+            let nm = (cand.len() * base.len()) as f64;
+            assert_eq!(ours.effect.to_bits(), (2.0 * u / nm - 1.0).to_bits());
+            assert_eq!(ours.p.to_bits(), p.to_bits(), "{} vs {p}", ours.p);
+        }
     }
 
     #[test]

@@ -427,9 +427,11 @@ fn trial_fields(
 ) -> Result<(u64, [Option<f64>; 3]), CompareError> {
     let get = |i: usize| rec.get(i).unwrap_or("");
     let n = count(path, line, "samples", get(samples))?;
+    // The column names are constants: this runs once per trial and side.
+    const SQ_ERR: [&str; 3] = ["sq_err_r", "sq_err_g", "sq_err_b"];
     let mut e = [None; 3];
     for c in 0..3 {
-        e[c] = opt_num(path, line, &format!("sq_err_{}", CH[c]), get(sq[c]))?;
+        e[c] = opt_num(path, line, SQ_ERR[c], get(sq[c]))?;
     }
     Ok((n, e))
 }
@@ -465,7 +467,11 @@ fn read_trial_errors(path: &Path, out: &mut ResultsDir) -> Result<(), CompareErr
         }
         let line = rec.position().map(|p| p.line()).unwrap_or(0);
         let id = rec.get(cell).unwrap_or("");
-        let k = out.position(path, line, id)?;
+        // Rows come in blocks of one cell: look the id up when it changes.
+        let k = match open {
+            Some((j, _)) if out.cells[j].id == id => j,
+            _ => out.position(path, line, id)?,
+        };
         let d = &out.cells[k];
         if !d.ran() {
             return Err(bad(format!(

@@ -252,8 +252,10 @@ impl Comparison {
 /// Compares the results in `cand` against those in `base`.
 pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, CompareError> {
     opts.check().map_err(CompareError::Input)?;
-    let b = load::load(base)?;
-    let c = load::load(cand)?;
+    // Both directories at once (each load reads its trial-errors.csv
+    // through once); the base's error first, as if loaded in turn.
+    let (b, c) = rayon::join(|| load::load(base), || load::load(cand));
+    let (b, c) = (b?, c?);
     let warnings = check_pair(&b, &c, opts)?;
     let coverage = b.has_coverage && c.has_coverage;
 
