@@ -4,9 +4,13 @@
 //! every exit code, `run --baseline`, and independence from `--raw` and
 //! from sharding.
 //!
-//! Timing is real between two runs: the A/A and injected-change tests
-//! assert on the sampling metrics (rmse, bias, samples, coverage), whose
-//! data are deterministic functions of the seeds, and print what time did.
+//! Timing is real between two runs: the injected-change test asserts on
+//! the sampling metrics (rmse, bias, samples, coverage), whose data are
+//! deterministic functions of the seeds, and prints what time did. Runs
+//! whose time is not compared (the A/A pairs, and every run compared with
+//! `--no-time`) skip the timing phase with `--timing-budget 0`: their
+//! data files are the same, and the exact cost rows are still counted and
+//! compared; time's own A/A and slowdown figures are tests/timing.rs's.
 
 mod common;
 use common::{mediabench as mb, mediabench_ok as ok};
@@ -137,7 +141,8 @@ struct AaResult {
 
 /// Runs the experiment `text` under seeds 1000 + 2i and 1000 + 2i + 1 for
 /// i in 0..pairs and compares each pair (base 2i, candidate 2i+1) at the
-/// defaults.
+/// defaults. The runs measure no time (`--timing-budget 0`): the checks
+/// are on the sampling metrics, and the time rows go untested.
 fn aa(d: &Path, text: &str, pairs: usize) -> AaResult {
     std::fs::write(d.join("aa.toml"), text).unwrap();
     let mut res = AaResult {
@@ -160,6 +165,8 @@ fn aa(d: &Path, text: &str, pairs: usize) -> AaResult {
                     "aa.toml",
                     "--seed",
                     &(1000 + seed).to_string(),
+                    "--timing-budget",
+                    "0",
                     "--out",
                     out,
                 ],
@@ -594,9 +601,21 @@ fn exit_codes_separate_bad_input_and_failures_from_regressions() {
 fn cells_on_one_side_are_listed_never_dropped() {
     let d = scratch("onesided");
     small_experiment(&d);
-    ok(&["run", "small.toml", "--out", "all"], &d);
     ok(
-        &["run", "small.toml", "--scenes", "absemit", "--out", "some"],
+        &["run", "small.toml", "--timing-budget", "0", "--out", "all"],
+        &d,
+    );
+    ok(
+        &[
+            "run",
+            "small.toml",
+            "--scenes",
+            "absemit",
+            "--timing-budget",
+            "0",
+            "--out",
+            "some",
+        ],
         &d,
     );
     let o = ok(&["compare", "all", "some", "--no-time"], &d);
@@ -620,7 +639,10 @@ fn cells_on_one_side_are_listed_never_dropped() {
 fn run_with_baseline_runs_and_gates_in_one_step() {
     let d = scratch("baseline");
     small_experiment(&d);
-    ok(&["run", "small.toml", "--out", "base"], &d);
+    ok(
+        &["run", "small.toml", "--timing-budget", "0", "--out", "base"],
+        &d,
+    );
     // The same code and seed: exit 0 (time left out: it is real noise).
     let o = mb(
         &[
@@ -628,6 +650,8 @@ fn run_with_baseline_runs_and_gates_in_one_step() {
             "small.toml",
             "--baseline",
             "base",
+            "--timing-budget",
+            "0",
             "--out",
             "cand",
             "--no-time",
@@ -649,6 +673,8 @@ fn run_with_baseline_runs_and_gates_in_one_step() {
             scenes,
             "--profile",
             "pov-3.7.0",
+            "--timing-budget",
+            "0",
             "--out",
             "old",
         ],
@@ -664,6 +690,8 @@ fn run_with_baseline_runs_and_gates_in_one_step() {
             "pov-3.8",
             "--baseline",
             "old",
+            "--timing-budget",
+            "0",
             "--out",
             "new",
             "--no-time",
@@ -710,10 +738,35 @@ fn run_with_baseline_runs_and_gates_in_one_step() {
 fn nothing_depends_on_raw_or_on_sharding() {
     let d = scratch("raw");
     small_experiment(&d);
-    ok(&["run", "small.toml", "--out", "base"], &d);
-    ok(&["run", "small.toml", "--seed", "7", "--out", "plain"], &d);
     ok(
-        &["run", "small.toml", "--seed", "7", "--raw", "--out", "raw"],
+        &["run", "small.toml", "--timing-budget", "0", "--out", "base"],
+        &d,
+    );
+    ok(
+        &[
+            "run",
+            "small.toml",
+            "--seed",
+            "7",
+            "--timing-budget",
+            "0",
+            "--out",
+            "plain",
+        ],
+        &d,
+    );
+    ok(
+        &[
+            "run",
+            "small.toml",
+            "--seed",
+            "7",
+            "--raw",
+            "--timing-budget",
+            "0",
+            "--out",
+            "raw",
+        ],
         &d,
     );
     assert!(d.join("raw/trials.csv").is_file() && !d.join("plain/trials.csv").exists());
@@ -730,6 +783,8 @@ fn nothing_depends_on_raw_or_on_sharding() {
                 "small.toml",
                 "--shard",
                 &format!("{i}/2"),
+                "--timing-budget",
+                "0",
                 "--out",
                 &format!("s{i}"),
             ],
@@ -746,6 +801,8 @@ fn nothing_depends_on_raw_or_on_sharding() {
             "2/2",
             "--profile",
             "pov-3.7.0",
+            "--timing-budget",
+            "0",
             "--out",
             "s2-370",
         ],
@@ -796,7 +853,8 @@ fn the_committed_baseline_is_the_current_code_s_nightly_quick() {
     let d = scratch("committed");
     let base = PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("results/baseline/nightly-quick");
     assert!(base.join("summary.csv").is_file(), "{}", base.display());
-    ok(&["run", "--out", "fresh"], &d);
+    // No time measured: compared with --no-time, the cost rows still are.
+    ok(&["run", "--timing-budget", "0", "--out", "fresh"], &d);
     let regenerate = "a change that moves results regenerates the baseline in the same commit: \
                       cargo run --release -- run --out results/baseline/nightly-quick";
     let mut compared = 0;
