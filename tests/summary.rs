@@ -145,6 +145,57 @@ fn rejected_cells_are_counted_in_the_summary() {
     );
 }
 
+/// No catalogue scene gives non-finite estimates (stiff and extreme cases
+/// stay finite), so the runs above count 0 of them and cannot tell a
+/// summary that counts them from one that prints 0. Here a run's
+/// summary.csv says one cell had 3 non-finite estimates, and the summary
+/// made from the files must count them and name the cell.
+#[test]
+fn non_finite_estimates_are_counted_in_the_summary() {
+    use mediabench::report::{data, headline, recap};
+    let d = common::scratch("summary", "nonfinite");
+    ok(
+        &[
+            "run",
+            "absemit",
+            "--methods",
+            "1",
+            "--trials",
+            "8",
+            "--timing-budget",
+            "0",
+            "--out",
+            "r",
+        ],
+        &d,
+    );
+    let dir = d.join("r");
+    let (h, mut rows) = summary(&dir);
+    let (cell, nf) = (
+        h.iter().position(|c| c == "cell").unwrap(),
+        h.iter().position(|c| c == "nonfinite").unwrap(),
+    );
+    assert!(rows.iter().all(|r| r[nf] == "0"));
+    rows[1][nf] = "3".into();
+    let mut w = csv::Writer::from_path(dir.join("summary.csv")).unwrap();
+    w.write_record(&h).unwrap();
+    for r in &rows {
+        w.write_record(r).unwrap();
+    }
+    w.flush().unwrap();
+    drop(w);
+    let r = data::load(&dir).unwrap();
+    let out = recap::text("x", &headline::headline(&r, recap::LARGEST), &dir);
+    let counts = format!(
+        "{} cells, 0 rejected, 3 of {} estimates non-finite",
+        rows.len(),
+        8 * rows.len()
+    );
+    assert!(out.contains(&counts), "no `{counts}` in:\n{out}");
+    let named = format!("Non-finite estimates in 1 cells: {} (3/8)", rows[1][cell]);
+    assert!(out.contains(&named), "no `{named}` in:\n{out}");
+}
+
 #[test]
 fn on_a_terminal_every_phase_shows_a_bar_with_rate_and_eta() {
     // `script` runs the command on a pseudo-terminal (util-linux).
