@@ -115,14 +115,7 @@ fn asymptotic_p(u: f64, n1: usize, n2: usize, tie_term: u128) -> f64 {
     let n = n1 + n2;
     let s = (n1 * n2 / 12.0 * ((n + 1.0) - tie_term as f64 / (n * (n - 1.0)))).sqrt();
     let z = (u - mu - 0.5) / s;
-    let p = 2.0 * (1.0 - Normal::standard().cdf(z));
-    if p < 0.0 {
-        0.0
-    } else if p > 1.0 {
-        1.0
-    } else {
-        p
-    }
+    (2.0 * (1.0 - Normal::standard().cdf(z))).clamp(0.0, 1.0)
 }
 
 /// P(U ≥ u) under the null hypothesis for groups of `n` and `m` values
