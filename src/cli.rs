@@ -26,7 +26,7 @@ pub struct Cli {
 pub enum Command {
     /// Run experiments and write CSV tables, charts and a report.
     #[command(
-        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run my-scene.toml        # methods 1, 2 and 3 on my own scene\n  mediabench run absemit spot8 --methods 1,3 --set intervals=5 --profile pov-3.7.0\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1\n  mediabench run --baseline results/baseline/nightly-quick --out results/candidate"
+        after_help = "Examples:\n  mediabench run                      # the embedded nightly-quick experiment\n  mediabench run my-scene.toml        # methods 1, 2 and 3 on my own scene\n  mediabench run absemit spot8 --methods 1,3 --set intervals=5 --profile pov-3.7.0\n  mediabench run experiments/nightly.toml --threads 2\n  mediabench run --profile corrected --scenes absemit,grad --trials 64\n  mediabench run --shard 1/4 --out results/shard1\n  mediabench run --baseline results/baseline/nightly-quick --out results/candidate\n  mediabench run povray --engine povray=/opt/pov/bin/povray --out results/povray-changed"
     )]
     Run(RunArgs),
     /// Compare a candidate results directory with a baseline: which cells
@@ -305,6 +305,12 @@ pub struct RunArgs {
     /// (`BASE@PROFILE`), and configurations that coincide under it run once.
     #[arg(long)]
     pub profile: Option<String>,
+    /// Render with this POV-Ray binary: povray (on PATH) or
+    /// povray=/path/to/build. It replaces the binary of every engine
+    /// configuration; in an experiment without one, every configuration
+    /// is rendered by it (labels `BASE@povray`).
+    #[arg(long, value_name = "povray[=PATH]")]
+    pub engine: Option<String>,
     /// Output directory (default results/<experiment>, followed by
     /// +KEY=VALUE for every override, e.g. results/nightly-quick+profile=corrected).
     #[arg(long)]

@@ -76,6 +76,13 @@ pub enum DriverError {
     Reference { scene: String, message: String },
     #[error("study: {message}")]
     Study { message: String },
+    /// An engine configuration names a binary that is absent or not
+    /// POV-Ray: bad input (exit 2), found before anything is written.
+    #[error("engine binary")]
+    Engine(#[source] crate::input::InputError),
+    /// An engine's render failed (a runtime failure).
+    #[error("engine cell {cell}: {message}")]
+    Render { cell: String, message: String },
     /// The report of the files just written could not be made (a defect:
     /// the run's own files must read back).
     #[error("writing the report: {0}")]
@@ -112,8 +119,14 @@ pub fn run(
     for w in &warnings {
         eprintln!("warning: {w}");
     }
-    let plan = RunPlan::new(experiment, opts.shard);
+    let mut plan = RunPlan::new(experiment, opts.shard);
     phases.plan = t.elapsed().as_secs_f64();
+
+    // Engine cells: their data renders, before anything is written; a
+    // cell POV-Ray cannot render becomes a rejected row with the reason.
+    let t = Instant::now();
+    let engines = engine_phase(&mut plan, opts)?;
+    phases.engine = t.elapsed().as_secs_f64();
 
     // References: one per (scene, physics), for the cells that will run.
     let t = Instant::now();
@@ -175,7 +188,12 @@ pub fn run(
         let moments = crate::reference::Settings::default();
         let inputs = |cell: &CellPlan| CellInputs {
             truth: truth_of(cell).map(|t| t.rgb).unwrap_or([f64::NAN; 3]),
-            coverage: cell.plan().and_then(|p| {
+            given: engines
+                .data
+                .get(&cell.index)
+                .map(|d| std::sync::Arc::new(d.estimates.clone())),
+            // An engine's pixels carry no stop events.
+            coverage: cell.plan().filter(|_| !engines.data.contains_key(&cell.index)).and_then(|p| {
                 crate::coverage::CellTruth::for_cell(
                     &plan.experiment.scenes[cell.scene],
                     p,
@@ -211,6 +229,37 @@ pub fn run(
         for (r, t) in results.iter_mut().zip(times) {
             r.timing = t;
         }
+        // Engine cells: their render beside the trials, and, apart, their
+        // timing renders (values discarded), one at a time.
+        let budget = opts.timing_budget.unwrap_or(plan.experiment.timing_budget);
+        let t_engine = Instant::now();
+        for (cell, r) in plan.cells.iter().zip(results.iter_mut()) {
+            let Some(d) = engines.data.get(&cell.index) else {
+                continue;
+            };
+            let mut info = d.info.clone();
+            if budget > 0.0 {
+                let binary = &engines.binary_of[&cell.index];
+                let t = crate::engine::cells::timing(
+                    binary,
+                    &d.scene_file,
+                    d.estimates.len(),
+                    d.trace,
+                    d.harness,
+                )
+                .map_err(|e| DriverError::Render {
+                    cell: cell.id.clone(),
+                    message: e.to_string(),
+                })?;
+                info.timing = Some(t);
+            }
+            r.external = Some(info);
+        }
+        let engine_timing_s = t_engine.elapsed().as_secs_f64();
+        let timing_summary = timing::TimingSummary {
+            seconds: timing_summary.seconds + engine_timing_s,
+            ..timing_summary
+        };
 
         let t = Instant::now();
         let p = layout.staged(layout::SUMMARY);
@@ -243,9 +292,11 @@ pub fn run(
         Ok(r) => r,
         Err(e) => {
             layout.abandon();
+            engines.remove_dir();
             return Err(e);
         }
     };
+    engines.remove_dir();
     phases.trials = trials_s;
     phases.outputs = outputs_s;
     phases.timing = timing_summary.seconds;
@@ -292,6 +343,7 @@ pub fn run(
                 .as_ref()
                 .map(|s| format!("method {} +{}", s.method, s.fraction)),
         }),
+        engines: engines.records.clone(),
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
@@ -310,6 +362,154 @@ pub fn run(
         rejected,
         headline,
     })
+}
+
+/// The engine cells' data renders ([`engine_phase`]).
+struct Engines {
+    /// Cell index → its data render.
+    data: BTreeMap<usize, DataRender>,
+    /// Cell index → the binary that renders it.
+    binary_of: BTreeMap<usize, PathBuf>,
+    /// The binaries, for the manifest.
+    records: Vec<manifest::EngineRecord>,
+    /// Where the exported scenes and renders are (removed at the end).
+    dir: Option<PathBuf>,
+}
+
+impl Engines {
+    fn remove_dir(&self) {
+        if let Some(d) = &self.dir {
+            let _ = std::fs::remove_dir_all(d);
+        }
+    }
+}
+
+/// An engine cell's data render, with the render's trace time.
+struct DataRender {
+    estimates: Vec<crate::sampling::Estimate>,
+    info: crate::experiment::external::ExternalInfo,
+    scene_file: PathBuf,
+    trace: std::time::Duration,
+    harness: std::time::Duration,
+}
+
+/// Resolves the engines' binaries (a missing or unusable one is bad
+/// input, before anything is written), renders every engine cell's data
+/// image in parallel, one POV-Ray process per cell with one thread each,
+/// and turns cells POV-Ray cannot render into rejected rows ("not
+/// renderable by POV-Ray: …").
+fn engine_phase(plan: &mut RunPlan, opts: &DriverOptions) -> Result<Engines, DriverError> {
+    use crate::engine::cells::{self, CellError};
+    use rayon::prelude::*;
+    let mut engines = Engines {
+        data: BTreeMap::new(),
+        binary_of: BTreeMap::new(),
+        records: Vec::new(),
+        dir: None,
+    };
+    let mut found: Vec<(crate::experiment::spec::EngineSpec, cells::Binary)> = Vec::new();
+    for c in &plan.experiment.configs {
+        let Some(spec) = &c.engine else { continue };
+        let k = match found.iter().position(|(s, _)| s.binary == spec.binary) {
+            Some(k) => k,
+            None => {
+                let b = cells::resolve(spec).map_err(DriverError::Engine)?;
+                found.push((spec.clone(), b));
+                found.len() - 1
+            }
+        };
+        let b = &found[k].1;
+        match engines.records.iter_mut().find(|r| r.given == b.given) {
+            Some(r) => r.configs.push(c.label.clone()),
+            None => engines.records.push(manifest::EngineRecord {
+                engine: b.engine.clone(),
+                given: b.given.clone(),
+                path: b.path.display().to_string(),
+                version: b.version.clone(),
+                checksum: b.checksum.clone(),
+                configs: vec![c.label.clone()],
+            }),
+        }
+    }
+    let todo: Vec<(usize, PathBuf)> = plan
+        .cells
+        .iter()
+        .enumerate()
+        .filter_map(|(k, cell)| {
+            cell.plan()?;
+            let spec = plan.experiment.configs[cell.config].engine.as_ref()?;
+            let b = &found.iter().find(|(s, _)| s.binary == spec.binary)?.1;
+            Some((k, b.path.clone()))
+        })
+        .collect();
+    if todo.is_empty() {
+        return Ok(engines);
+    }
+    let nanos = std::time::SystemTime::now()
+        .duration_since(std::time::UNIX_EPOCH)
+        .map(|d| d.subsec_nanos())
+        .unwrap_or(0);
+    let dir = std::env::temp_dir().join(format!(
+        "mediabench-engine-{}-{nanos:09}",
+        std::process::id()
+    ));
+    engines.dir = Some(dir.clone());
+    let pool = runner::pool(opts.threads).map_err(io_err(&dir))?;
+    let bar = if opts.progress {
+        crate::progress::bar("renders", todo.len() as u64, "cells")
+    } else {
+        indicatif::ProgressBar::hidden()
+    };
+    let rendered: Vec<(usize, PathBuf, Result<cells::DataRender, CellError>)> = pool.install(|| {
+        todo.par_iter()
+            .map(|(k, binary)| {
+                let cell = &plan.cells[*k];
+                let cfg = &plan.experiment.configs[cell.config];
+                let scene = &plan.experiment.scenes[cell.scene];
+                let r = cells::data(
+                    scene,
+                    &cfg.method,
+                    cell.plan().expect("ready"),
+                    &cfg.engine.as_ref().expect("engine").name,
+                    binary,
+                    &dir.join(format!("cell{}", cell.index)),
+                );
+                bar.inc(1);
+                (*k, binary.clone(), r)
+            })
+            .collect()
+    });
+    bar.finish_and_clear();
+    for (k, binary, r) in rendered {
+        let cell = &mut plan.cells[k];
+        match r {
+            Ok(d) => {
+                engines.binary_of.insert(cell.index, binary);
+                engines.data.insert(
+                    cell.index,
+                    DataRender {
+                        trace: d.trace,
+                        estimates: d.estimates,
+                        info: d.info,
+                        scene_file: d.scene_file,
+                        harness: d.harness,
+                    },
+                );
+            }
+            Err(CellError::Refused(reason)) => {
+                cell.status =
+                    crate::experiment::CellStatus::Rejected(format!("not renderable by POV-Ray: {reason}"));
+            }
+            Err(e) => {
+                engines.remove_dir();
+                return Err(DriverError::Render {
+                    cell: cell.id.clone(),
+                    message: e.to_string(),
+                });
+            }
+        }
+    }
+    Ok(engines)
 }
 
 /// Writes the report (charts, report.html, report.md) from the staged
@@ -521,6 +721,7 @@ fn finish_study(
         plan_hash: None,
         warnings: Vec::new(),
         timing: None,
+        engines: Vec::new(),
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");

@@ -125,6 +125,7 @@ pub fn run(a: RunArgs) -> Result<u8> {
         trials: a.trials,
         scenes: a.scenes.clone(),
         tags: a.tags.clone(),
+        engine: a.engine.clone(),
         shape,
     };
     for e in &mut exps {
@@ -141,6 +142,13 @@ pub fn run(a: RunArgs) -> Result<u8> {
     }
     let truths = ReferenceTruths::new(PathBuf::from("results/.cache/references"));
     for e in &exps {
+        if (e.study.is_some() || e.canonical.is_some()) && a.engine.is_some() {
+            return Err(BadInput(format!(
+                "experiment {} is a study: --engine does not apply (an engine renders an experiment's cells)",
+                e.name
+            ))
+            .into());
+        }
         if e.study.is_some() && (a.profile.is_some() || a.shard.is_some() || a.raw) {
             return Err(BadInput(format!(
                 "experiment {} is a [stoprule] study: --profile, --shard and --raw do not apply (its rules name their profiles)",

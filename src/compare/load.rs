@@ -42,6 +42,9 @@ pub struct CellData {
     pub status: String,
     /// summary.csv's `message`.
     pub message: String,
+    /// summary.csv's `engine`: the engine that rendered the cell, empty
+    /// for the model's cells.
+    pub engine: String,
     /// Trials run.
     pub trials: u64,
     /// Trials with a non-finite estimate.
@@ -156,7 +159,9 @@ impl ResultsDir {
                 .map_err(|e| bad(format!("{}: {e}", path.display())))?
             {
                 let (s, e) = trial_fields(&path, 0, &rec, samples, sq)?;
-                d.samples.push(s);
+                if let Some(s) = s {
+                    d.samples.push(s);
+                }
                 if e.iter().all(Option::is_some) {
                     d.pooled_sq_err
                         .push(pool(&e.map(Option::unwrap), &d.truth, d.relative));
@@ -356,6 +361,7 @@ fn read_summary(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
         optional("config_base"),
         optional("profile"),
     );
+    let engine = optional("engine");
     let mut truth = [0; 3];
     let mut bias = [0; 3];
     let mut std = [0; 3];
@@ -381,7 +387,10 @@ fn read_summary(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
                     .to_string()
             })
         });
+        let engine = field(engine).unwrap_or_default().to_string();
         let key = match (field(scene), base) {
+            // An engine's cell pairs only with the same engine's.
+            (Some(sc), Some(b)) if !engine.is_empty() => format!("{sc}/{b}@{engine}"),
             (Some(sc), Some(b)) => format!("{sc}/{b}"),
             _ => id.clone(),
         };
@@ -392,6 +401,7 @@ fn read_summary(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
             method: get(method).to_string(),
             status: get(status).to_string(),
             message: get(message).to_string(),
+            engine,
             ..Default::default()
         };
         if d.ran() {
@@ -424,9 +434,13 @@ fn trial_fields(
     rec: &csv::StringRecord,
     samples: usize,
     sq: [usize; 3],
-) -> Result<(u64, [Option<f64>; 3]), CompareError> {
+) -> Result<(Option<u64>, [Option<f64>; 3]), CompareError> {
     let get = |i: usize| rec.get(i).unwrap_or("");
-    let n = count(path, line, "samples", get(samples))?;
+    // Empty for an engine's pixel (POV-Ray counts samples per image).
+    let n = match get(samples).trim() {
+        "" => None,
+        t => Some(count(path, line, "samples", t)?),
+    };
     let mut e = [None; 3];
     for c in 0..3 {
         e[c] = opt_num(path, line, &format!("sq_err_{}", CH[c]), get(sq[c]))?;

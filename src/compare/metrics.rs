@@ -256,6 +256,10 @@ fn bias(b: &CellData, c: &CellData) -> Row {
 /// Mean view-ray samples per ray, tested on the per-trial counts.
 fn samples(b: &CellData, c: &CellData) -> Row {
     let mut r = row(&b.id, "samples");
+    if !b.engine.is_empty() || !c.engine.is_empty() {
+        r.note = "skipped: an engine cell (POV-Ray reports one media-sample total per image, summary.csv's draws_per_pixel)".into();
+        return r;
+    }
     r.n_base = Some(b.samples.len() as u64);
     r.n_cand = Some(c.samples.len() as u64);
     if b.samples.is_empty() || c.samples.is_empty() {

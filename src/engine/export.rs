@@ -228,7 +228,15 @@ fn medium(m: &Medium, cfg: &MediaSettings, region: &[Vec3]) -> Result<String, St
             &density(d, region).map_err(|r| format!("density {j} ({}): {r}", d.pattern.name()))?,
         );
     }
-    s.push_str(&keywords(&cfg.or(m.settings)));
+    let k = cfg.or(m.settings);
+    if let Some(n) = k.method {
+        if crate::sampling::Method::from_number(n).is_some_and(|m| m.whole_ray()) {
+            return Err(format!(
+                "method {n} is one of mediabench's whole-ray estimators (docs/radiance.md), not a POV-Ray method (POV-Ray has methods 1, 2 and 3)"
+            ));
+        }
+    }
+    s.push_str(&keywords(&k));
     s.push_str("      }\n");
     Ok(s)
 }

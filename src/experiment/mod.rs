@@ -2,6 +2,7 @@
 //!
 //! experiment spec → plan (cells, seeds) → trials → per-cell accumulators.
 
+pub mod external;
 pub mod oneoff;
 pub mod overrides;
 pub mod plan;
@@ -46,7 +47,8 @@ pub const EMBEDDED: &[Embedded] = embedded![
     "stoprule",
     "canonical",
     "modern",
-    "proposals"
+    "proposals",
+    "povray"
 ];
 
 /// Scene files the embedded experiments name (`[scenes] files`), embedded

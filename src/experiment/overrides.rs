@@ -11,6 +11,7 @@
 //! (docs/experiment-format.md, "Where a run writes").
 
 pub use super::oneoff::Shape;
+use super::spec::EngineSpec;
 use super::{Experiment, Shard};
 use crate::sampling::ProfileId;
 use std::collections::BTreeMap;
@@ -24,6 +25,10 @@ pub struct Overrides {
     pub trials: Option<usize>,
     pub scenes: Vec<String>,
     pub tags: Vec<String>,
+    /// `--engine povray` or `--engine povray=PATH`: the binary of every
+    /// engine configuration, or, in an experiment without one, every
+    /// configuration rendered by that binary ([`Overrides::apply`]).
+    pub engine: Option<String>,
     /// A one-off run's `--pov-version`, `--methods`, `--set` and
     /// `--switch` (applied by [`super::oneoff::experiment`]).
     pub shape: Shape,
@@ -59,6 +64,9 @@ impl Overrides {
         if !self.tags.is_empty() {
             v.push(("tags", self.tags.join(",")));
         }
+        if let Some(e) = &self.engine {
+            v.push(("engine", e.clone()));
+        }
         v.extend(self.shape.pairs());
         v
     }
@@ -91,6 +99,9 @@ impl Overrides {
         if let Some(p) = self.profile {
             e.substitute_profile(p);
         }
+        if let Some(text) = &self.engine {
+            substitute_engine(e, &parse_engine(text)?)?;
+        }
         e.filter_scenes(&self.scenes, &self.tags)
     }
 
@@ -115,6 +126,56 @@ impl Overrides {
         }
         root.join(dir)
     }
+}
+
+/// `--engine`'s value: `povray` (the binary `povray` on PATH) or
+/// `povray=PATH`.
+pub fn parse_engine(text: &str) -> Result<EngineSpec, String> {
+    let (name, binary) = match text.split_once('=') {
+        Some((n, b)) => (n, b),
+        None => (text, "povray"),
+    };
+    let allowed = super::spec::ENGINES.join(", ");
+    if !super::spec::ENGINES.contains(&name) {
+        return Err(format!(
+            "--engine `{text}`: unknown engine `{name}` (allowed: {allowed}; e.g. --engine povray=/opt/pov/bin/povray)"
+        ));
+    }
+    if binary.trim().is_empty() {
+        return Err(format!(
+            "--engine `{text}`: the binary must be a non-empty path or command name, e.g. --engine povray=/opt/pov/bin/povray"
+        ));
+    }
+    Ok(EngineSpec {
+        name: name.to_string(),
+        binary: binary.to_string(),
+        file: "--engine".into(),
+        line: 0,
+        column: 0,
+        field: "--engine".into(),
+    })
+}
+
+/// Puts `engine` in every engine configuration of `e`, or, when `e` has
+/// none, in every configuration.
+fn substitute_engine(e: &mut Experiment, engine: &EngineSpec) -> Result<(), String> {
+    let any = e.configs.iter().any(|c| c.engine.is_some());
+    for c in &mut e.configs {
+        if !any || c.engine.is_some() {
+            c.set_engine(Some(engine.clone()));
+        }
+    }
+    for (i, c) in e.configs.iter().enumerate() {
+        if let Some(d) = e.configs[..i].iter().find(|d| d.label == c.label) {
+            return Err(format!(
+                "--engine: configurations {} and {} would both be labelled {} (they differ only in their profile, which an engine does not run)",
+                d.base(),
+                c.base(),
+                c.label
+            ));
+        }
+    }
+    Ok(())
 }
 
 #[cfg(test)]

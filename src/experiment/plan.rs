@@ -54,6 +54,10 @@ pub struct Columns {
     pub stop_rule: bool,
     /// The experiment has sweeps: sweep id, keyword and value columns.
     pub sweeps: bool,
+    /// Some configuration is rendered by an engine (`engine = "povray"`):
+    /// the engine columns (draws per pixel, quantisation bound, start-up,
+    /// trace and harness times).
+    pub engine: bool,
 }
 
 /// A shard: the `i`-th (1-based) of `n` deterministic parts of the cells.
@@ -102,6 +106,7 @@ impl RunPlan {
         let mut cells = Vec::new();
         let mut columns = Columns {
             sweeps: experiment.configs.iter().any(|c| c.sweep.is_some()),
+            engine: experiment.configs.iter().any(|c| c.engine.is_some()),
             ..Default::default()
         };
         let mut index = 0;

@@ -34,12 +34,17 @@ pub struct TrialRow {
     pub seed: u64,
     pub estimate: Estimate,
     pub sq_err: [f64; 3],
+    /// The estimate was given ([`CellInputs::given`]: an engine's pixel),
+    /// not computed: it has no seed and no per-trial counts.
+    pub given: bool,
 }
 
 /// What one cell's trials produced.
 #[derive(Clone, Debug, Default)]
 pub struct CellResult {
     pub acc: CellAccumulator,
+    /// An engine cell's render, beside its trials (the driver fills it).
+    pub external: Option<super::external::ExternalInfo>,
     /// Its times, measured apart from the trials ([`super::timing`]);
     /// the driver fills them after the trials.
     pub timing: super::timing::CellTiming,
@@ -85,6 +90,11 @@ pub struct CellInputs {
     /// The per-interval truths of the stop events, for cells with a stop
     /// rule.
     pub coverage: Option<CellTruth>,
+    /// The cell's trials, already made outside the model (an engine's
+    /// pixels, [`super::external`]): the runner records them in order
+    /// instead of estimating; their count replaces the experiment's
+    /// trials.
+    pub given: Option<std::sync::Arc<Vec<Estimate>>>,
 }
 
 /// Trial rows a chunk of cells keeps in memory (a few MB of formatted
@@ -214,7 +224,9 @@ impl<'a> CellRun<'a> {
             return Ok(0);
         };
         let seed = self.cell.seed;
-        let scoring = self.result.coverage.is_some();
+        let given = self.inputs.given.clone();
+        let trials = given.as_ref().map_or(trials, |g| g.len() as u64);
+        let scoring = self.result.coverage.is_some() && given.is_none();
         let lo = trials * b / batches;
         let hi = trials * (b + 1) / batches;
         // Buffers of one piece, dropped with the batch: only the cells
@@ -228,6 +240,10 @@ impl<'a> CellRun<'a> {
             estimates.clear();
             events.clear();
             for t in t0..t1 {
+                if let Some(g) = &given {
+                    estimates.push(g[t as usize]);
+                    continue;
+                }
                 estimates.push(p.estimate(Seeded::new(trial_seed(seed, t)), &mut self.ws));
                 if scoring {
                     events.extend_from_slice(self.ws.stop_events());
@@ -249,9 +265,10 @@ impl<'a> CellRun<'a> {
                 }
                 rows.push(TrialRow {
                     trial: t,
-                    seed: trial_seed(seed, t),
+                    seed: if given.is_some() { 0 } else { trial_seed(seed, t) },
                     estimate: *e,
                     sq_err,
+                    given: given.is_some(),
                 });
             }
             self.rows.keep(sink.format(self.cell, &rows))?;

@@ -219,6 +219,12 @@ pub struct ConfigFile {
     pub set: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
     #[serde(default)]
     pub switches: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
+    /// `engine = "povray"`: the cells are rendered by a POV-Ray binary
+    /// instead of the model (docs/engine.md §5).
+    pub engine: Option<Spanned<String>>,
+    /// The engine's binary: `povray` (searched on PATH) by default, or a
+    /// path.
+    pub binary: Option<Spanned<String>>,
 }
 
 /// `[[sweeps]]`: one base configuration run at several values of one
@@ -258,6 +264,41 @@ pub struct ConfigEntry {
     pub sweep: Option<SweepPoint>,
     /// The scenes it runs on, when restricted.
     pub scenes: Option<Vec<String>>,
+    /// Set when a renderer binary, not the model, runs the cells
+    /// (`engine = "povray"`); the profile then only predicts its draws.
+    pub engine: Option<EngineSpec>,
+}
+
+/// The engines a configuration may name.
+pub const ENGINES: &[&str] = &["povray"];
+
+/// An engine configuration: which binary renders its cells, and where
+/// that was said (for the exit-2 message when the binary is unusable).
+#[derive(Clone, Debug, PartialEq, Eq)]
+pub struct EngineSpec {
+    /// The engine's name, one of [`ENGINES`].
+    pub name: String,
+    /// The binary as given: a path, or a name searched on PATH.
+    pub binary: String,
+    /// Where the binary was given: file, line, column and field.
+    pub file: String,
+    pub line: usize,
+    pub column: usize,
+    pub field: String,
+}
+
+impl EngineSpec {
+    /// An input error at the place that named the binary.
+    pub fn error(&self, message: impl Into<String>) -> InputError {
+        InputError {
+            file: self.file.clone(),
+            line: self.line,
+            column: self.column,
+            field: self.field.clone(),
+            message: message.into(),
+            allowed: None,
+        }
+    }
 }
 
 impl ConfigEntry {
@@ -274,9 +315,16 @@ impl ConfigEntry {
             method,
             sweep,
             scenes,
+            engine: None,
         };
         c.relabel();
         c
+    }
+
+    /// Makes this an engine configuration, labelled `BASE@ENGINE`.
+    pub fn set_engine(&mut self, engine: Option<EngineSpec>) {
+        self.engine = engine;
+        self.relabel();
     }
 
     /// True when this configuration runs on scene `name`.
@@ -304,7 +352,10 @@ impl ConfigEntry {
     /// Regenerates the label (and the sweep id) from the bases and the
     /// profile that runs.
     fn relabel(&mut self) {
-        let profile = self.method.profile.name();
+        let profile = match &self.engine {
+            Some(e) => e.name.as_str(),
+            None => self.method.profile.name(),
+        };
         self.label = format!("{}@{profile}", self.base());
         if let Some(sw) = &mut self.sweep {
             sw.id = format!("{}@{profile}", sw.base);
@@ -314,7 +365,9 @@ impl ConfigEntry {
     /// What decides whether two configurations coincide: everything but
     /// the labels.
     fn same_run(&self, other: &ConfigEntry) -> bool {
-        self.method.profile == other.method.profile && self.same_but_profile(other)
+        self.method.profile == other.method.profile
+            && self.engine == other.engine
+            && self.same_but_profile(other)
     }
 
     /// True when the two differ at most in their labels and profile.
@@ -487,6 +540,62 @@ impl Builder<'_> {
             cfg.switches.insert(key.clone(), text);
         }
         Ok(cfg)
+    }
+
+    /// A configuration's `engine` and `binary`: `engine = "povray"`, with
+    /// `binary` any non-empty path or name (default `povray`). Whether the
+    /// binary runs is checked when a run starts, so that listing or
+    /// parsing an experiment needs no binary.
+    fn engine(
+        &self,
+        field: &str,
+        engine: &Option<Spanned<String>>,
+        binary: &Option<Spanned<String>>,
+    ) -> Res<Option<EngineSpec>> {
+        let Some(e) = engine else {
+            if let Some(bin) = binary {
+                return self.err(
+                    span(bin),
+                    &format!("{field}.binary"),
+                    "`binary` names the binary of an engine: give `engine = \"povray\"` too",
+                    None,
+                );
+            }
+            return Ok(None);
+        };
+        if !ENGINES.contains(&e.get_ref().as_str()) {
+            return self.err(
+                span(e),
+                &format!("{field}.engine"),
+                format!("unknown engine `{}`", e.get_ref().escape_debug()),
+                Some(ENGINES.join(", ")),
+            );
+        }
+        let (text, at, f) = match binary {
+            Some(bin) => (
+                bin.get_ref().clone(),
+                span(bin),
+                format!("{field}.binary"),
+            ),
+            None => ("povray".to_string(), span(e), format!("{field}.engine")),
+        };
+        if text.trim().is_empty() || text.contains('\0') {
+            return self.err(
+                at,
+                &f,
+                "the engine's binary must be a non-empty path or command name",
+                Some("povray, or a path such as /opt/pov/bin/povray".into()),
+            );
+        }
+        let loc = self.src.error(at, &f, "", None);
+        Ok(Some(EngineSpec {
+            name: e.get_ref().clone(),
+            binary: text,
+            file: loc.file,
+            line: loc.line,
+            column: loc.column,
+            field: loc.field,
+        }))
     }
 
     /// The profile names of a configuration: `profile` or `profiles`
@@ -1268,10 +1377,12 @@ impl Experiment {
             let field = format!("configs[{i}]");
             let profiles = b.profile_list(&field, span(cf), &c.profile, &c.profiles)?;
             let scenes_on = b.scene_list(&field, &c.scenes, &scenes)?;
+            let engine = b.engine(&field, &c.engine, &c.binary)?;
             for p in &profiles {
                 let method = b.method(&field, p, &c.pov_version, &c.set, &c.switches)?;
-                let entry =
+                let mut entry =
                     ConfigEntry::new(c.label.get_ref().clone(), method, None, scenes_on.clone());
+                entry.set_engine(engine.clone());
                 check_label(&c.label, &format!("{field}.label"), &configs, &entry)?;
                 configs.push(entry);
             }

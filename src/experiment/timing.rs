@@ -316,8 +316,8 @@ impl CellRun<'_> {
     }
 }
 
-/// Times every cell of `plan` that ran: one [`CellTiming`] per cell, in
-/// plan order (empty for rejected cells; with a budget of 0, the cost
+/// Times every model cell of `plan` that ran: one [`CellTiming`] per
+/// cell, in plan order (empty for rejected and engine cells; with a budget of 0, the cost
 /// only).
 pub fn run(
     plan: &RunPlan,
@@ -336,6 +336,11 @@ pub fn run(
         .map(|cell: &CellPlan| {
             let p = cell.plan()?;
             let cfg = &plan.experiment.configs[cell.config];
+            // An engine cell is timed by its own timing renders
+            // (docs/engine.md §6), never by the model's stream.
+            if cfg.engine.is_some() {
+                return None;
+            }
             let scene = &plan.experiment.scenes[cell.scene].name;
             Some(CellRun {
                 plan: p,

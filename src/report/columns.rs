@@ -16,6 +16,8 @@ pub enum Group {
     Lights,
     /// When some configuration has a stop rule.
     StopRule,
+    /// When some configuration is rendered by an engine.
+    Engine,
 }
 
 impl Group {
@@ -26,6 +28,7 @@ impl Group {
             Group::Sweeps => c.sweeps,
             Group::Lights => c.lights,
             Group::StopRule => c.stop_rule,
+            Group::Engine => c.engine,
         }
     }
 
@@ -36,6 +39,7 @@ impl Group {
             Group::Sweeps => " (only with sweeps)",
             Group::Lights => " (only when some scene has media-interacting lights)",
             Group::StopRule => " (only when some configuration has a stop rule)",
+            Group::Engine => " (only when some configuration is rendered by an engine)",
         }
     }
 }
@@ -269,6 +273,36 @@ pub const SUMMARY: &[Column] = &[
         Always,
         "",
         "the base label: the experiment file's label without the profile (`a+b` when configurations coincided after `--profile`); compare matches cells on it",
+    ),
+    col(
+        "engine",
+        Engine,
+        "",
+        "the engine that rendered the cell (`povray`); empty for the model's cells. An engine cell's trials are the pixels of one data render, and its samples, intervals and evaluation columns are empty (POV-Ray reports one media-sample total per image)",
+    ),
+    col(
+        "image",
+        Engine,
+        "pixels",
+        "the data render's size, WxH: its pixels are the cell's trials",
+    ),
+    col(
+        "draws_per_pixel",
+        Engine,
+        "draws/pixel",
+        "POV-Ray's \"Media Samples\" (every media draw of the image, shadow rays included) / pixels",
+    ),
+    col(
+        "shared_trials",
+        Engine,
+        "count",
+        "trials (pixels) whose draws reuse entries of POV-Ray's 32768-entry media random table already used by an earlier pixel; 0 when the render stays within one pass",
+    ),
+    col(
+        "quant_bound",
+        Engine,
+        "radiance",
+        "the 16-bit PNG's quantisation bound per pixel, 1/131070 (half a code): an engine trial's value is known to within it, beside rmse and bias",
     ),
 ];
 
@@ -589,6 +623,42 @@ pub const TIMING: &[Column] = &[
         Always,
         "count",
         "shadow rays integrated over the cost rays (exact)",
+    ),
+    col(
+        "engine_pixels",
+        Engine,
+        "pixels",
+        "an engine cell's two timing renders (values discarded), sized by duration: their pixels, separated by ';'",
+    ),
+    col(
+        "engine_trace_s",
+        Engine,
+        "s",
+        "POV-Ray's \"Trace Time\" of each timing render (1 ms resolution), separated by ';'",
+    ),
+    col(
+        "engine_startup_s",
+        Engine,
+        "s",
+        "POV-Ray's start-up and shutdown per render: wall time less trace time, mean of the two timing renders",
+    ),
+    col(
+        "engine_ns_per_ray",
+        Engine,
+        "ns",
+        "POV-Ray's trace time per ray, start-up removed: the difference of the two renders' trace times over the difference of their pixels",
+    ),
+    col(
+        "engine_harness_s",
+        Engine,
+        "s",
+        "the harness's own time for the timing renders: export, files, PNG decoding and bookkeeping (the cell's time less the render processes)",
+    ),
+    col(
+        "engine_harness_share",
+        Engine,
+        "1",
+        "engine_harness_s / the timing renders' trace time (goal: at most 0.1)",
     ),
 ];
 

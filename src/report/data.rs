@@ -772,7 +772,12 @@ fn load_trial_errors(path: &Path) -> Result<(HashMap<String, CellTrials>, usize)
         if !r.text_at(trial_at).trim().is_empty() {
             r.req_count_at(trial_at, "trial")?;
         }
-        let samples = r.req_count_at(samples_at, "samples")?;
+        // Empty for an engine's pixel (POV-Ray counts samples per image).
+        let samples = if r.text_at(samples_at).trim().is_empty() {
+            None
+        } else {
+            Some(r.req_count_at(samples_at, "samples")?)
+        };
         let mut sq = [None; 3];
         for c in 0..3 {
             sq[c] = r.f64_at(sq_at[c], SQ[c])?;
@@ -784,7 +789,9 @@ fn load_trial_errors(path: &Path) -> Result<(HashMap<String, CellTrials>, usize)
             current = Some((cell.to_string(), CellTrials::default()));
         }
         let (_, cur) = current.as_mut().expect("set above");
-        *cur.samples.entry(samples).or_insert(0) += 1;
+        if let Some(n) = samples {
+            *cur.samples.entry(n).or_insert(0) += 1;
+        }
         cur.trials += 1;
         if sq.iter().all(Option::is_none) {
             cur.nonfinite += 1;

@@ -15,6 +15,13 @@ pub struct Phases {
     /// included.
     #[serde(default)]
     pub timing: f64,
+    /// The engine cells' data renders (docs/engine.md §5).
+    #[serde(default, skip_serializing_if = "is_zero")]
+    pub engine: f64,
+}
+
+fn is_zero(x: &f64) -> bool {
+    *x == 0.0
 }
 
 /// How a run measured time (`crate::experiment::timing`,
@@ -104,6 +111,27 @@ pub struct Manifest {
     /// timing phase.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub timing: Option<TimingInfo>,
+    /// The renderer binaries the run's engine cells used (docs/engine.md
+    /// §5); absent when no configuration names an engine.
+    #[serde(default, skip_serializing_if = "Vec::is_empty")]
+    pub engines: Vec<EngineRecord>,
+}
+
+/// One renderer binary an engine configuration used.
+#[derive(Clone, Debug, Serialize, Deserialize, PartialEq)]
+pub struct EngineRecord {
+    /// The engine (`povray`).
+    pub engine: String,
+    /// The binary as the experiment or `--engine` named it.
+    pub given: String,
+    /// The file that ran.
+    pub path: String,
+    /// Its version line (`povray --version`).
+    pub version: String,
+    /// FNV-1a (64-bit) of its bytes.
+    pub checksum: String,
+    /// The configurations it rendered.
+    pub configs: Vec<String>,
 }
 
 /// One configuration as the manifest records it.
@@ -122,6 +150,9 @@ pub struct ConfigRecord {
     /// The scenes it is restricted to, when it is.
     #[serde(default, skip_serializing_if = "Option::is_none")]
     pub scenes: Option<Vec<String>>,
+    /// The engine that renders its cells (`povray`), when not the model.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub engine: Option<String>,
 }
 
 /// The configurations of `e`, as the manifest records them.
@@ -135,6 +166,7 @@ pub fn configs(e: &crate::experiment::Experiment) -> Vec<ConfigRecord> {
             settings: super::tables::settings_text(&c.method.settings),
             switches: c.method.switches.clone(),
             scenes: c.scenes.clone(),
+            engine: c.engine.as_ref().map(|e| e.name.clone()),
         })
         .collect()
 }

@@ -167,6 +167,9 @@ pub fn summary_row(
         (CellStatus::Rejected(msg), _) => {
             row.insert("status", "rejected".into());
             row.insert("message", msg.clone());
+            if let Some(e) = &cfg.engine {
+                row.insert("engine", e.name.clone());
+            }
         }
         (CellStatus::Ready(p), Some(truth)) => {
             let s = CellSummary::new(&result.acc, truth.rgb);
@@ -199,6 +202,22 @@ pub fn summary_row(
                     s.bias_ci,
                 );
                 put3(&mut row, ["std_r", "std_g", "std_b"], s.std);
+            }
+            if let Some(x) = &result.external {
+                // An engine's render: one media-sample total per image,
+                // no per-pixel counts.
+                row.insert("engine", x.engine.clone());
+                row.insert("image", format!("{}x{}", x.width, x.height));
+                row.insert("draws_per_pixel", num(x.draws_per_pixel()));
+                row.insert("shared_trials", x.shared_trials.to_string());
+                row.insert(
+                    "quant_bound",
+                    num(crate::experiment::external::QUANT_BOUND),
+                );
+                if let Some(note) = &x.exit_note {
+                    row.insert("message", note.clone());
+                }
+                return row;
             }
             row.insert("samples_mean", num(s.samples_mean));
             row.insert("samples_p50", s.samples_p50.to_string());
@@ -411,6 +430,32 @@ pub fn write_timing(
             row.insert("cost_light_evals", c.light_evals.to_string());
             row.insert("cost_shadow_evals", c.shadow_evals.to_string());
         }
+        if let Some(x) = r.external.as_ref().and_then(|x| x.timing.as_ref()) {
+            // An engine cell's timing renders: POV-Ray's own trace time.
+            row.insert("batches", "0".into());
+            row.insert("rays", (x.pixels[0] + x.pixels[1]).to_string());
+            row.insert("ns_per_ray", num(x.ns_per_ray));
+            if let Some(tr) = truth(cell) {
+                row.insert(
+                    "efficiency",
+                    opt(CellSummary::new(&r.acc, tr.rgb).efficiency(x.ns_per_ray)),
+                );
+            }
+            row.insert(
+                "engine_pixels",
+                format!("{};{}", x.pixels[0], x.pixels[1]),
+            );
+            row.insert(
+                "engine_trace_s",
+                format!("{};{}", num(x.trace_s[0]), num(x.trace_s[1])),
+            );
+            row.insert("engine_startup_s", num(x.startup_s));
+            row.insert("engine_ns_per_ray", num(x.ns_per_ray));
+            row.insert("engine_harness_s", num(x.harness_s));
+            row.insert("engine_harness_share", num(x.harness_share()));
+            f.row(&row)?;
+            continue;
+        }
         row.insert("batches", t.batch_ns_per_ray.len().to_string());
         let rays: u64 = t.batch_rays.iter().sum();
         row.insert("rays", rays.to_string());
@@ -592,8 +637,20 @@ impl TrialSink for TrialFiles {
                     push_num(&mut errors, r.sq_err[c]);
                 }
             }
-            let _ = writeln!(errors, ",{}", e.counters.samples);
-            if self.raw.is_some() {
+            if r.given {
+                // An engine's pixel: POV-Ray counts samples per image.
+                errors.push_str(",\n");
+            } else {
+                let _ = writeln!(errors, ",{}", e.counters.samples);
+            }
+            if self.raw.is_some() && r.given {
+                let _ = write!(raw, "{id},{},", r.trial);
+                for v in e.radiance {
+                    raw.push(',');
+                    push_num(&mut raw, v);
+                }
+                raw.push_str(",,,,,,,,,\n");
+            } else if self.raw.is_some() {
                 let _ = write!(raw, "{id},{},{}", r.trial, r.seed);
                 for v in e.radiance.iter().chain(&e.transmittance) {
                     raw.push(',');
