@@ -178,6 +178,7 @@ pub fn run(
         stop_rule: plan.columns.stop_rule,
         stability: !plan.experiment.stability.is_empty(),
     };
+    let mut records = engines.records.clone();
     let result = (|| -> Result<(Vec<CellResult>, f64, f64, timing::TimingSummary), DriverError> {
         let t = Instant::now();
         let raw = outputs::TRIALS.written.applies(&kind);
@@ -256,6 +257,20 @@ pub fn run(
             r.external = Some(info);
         }
         let engine_timing_s = t_engine.elapsed().as_secs_f64();
+        for (cell, r) in plan.cells.iter().zip(&results) {
+            let Some(t) = r.external.as_ref().and_then(|x| x.timing.as_ref()) else {
+                continue;
+            };
+            let given = &plan.experiment.configs[cell.config]
+                .engine
+                .as_ref()
+                .expect("an engine cell")
+                .binary;
+            if let Some(rec) = records.iter_mut().find(|e| &e.given == given) {
+                *rec.timing_trace_seconds.get_or_insert(0.0) += t.trace_s[0] + t.trace_s[1];
+                *rec.harness_seconds.get_or_insert(0.0) += t.harness_s;
+            }
+        }
         let timing_summary = timing::TimingSummary {
             seconds: timing_summary.seconds + engine_timing_s,
             ..timing_summary
@@ -343,7 +358,7 @@ pub fn run(
                 .as_ref()
                 .map(|s| format!("method {} +{}", s.method, s.fraction)),
         }),
-        engines: engines.records.clone(),
+        engines: records,
     };
     let p = layout.staged(layout::MANIFEST);
     let json = serde_json::to_vec_pretty(&m).expect("manifest serialises");
@@ -428,6 +443,8 @@ fn engine_phase(plan: &mut RunPlan, opts: &DriverOptions) -> Result<Engines, Dri
                 version: b.version.clone(),
                 checksum: b.checksum.clone(),
                 configs: vec![c.label.clone()],
+                timing_trace_seconds: None,
+                harness_seconds: None,
             }),
         }
     }

@@ -33,7 +33,21 @@ fn three_shards_merge_into_the_unsharded_run_for_every_embedded_experiment() {
         let trials = exp.trials.min(16).to_string();
         let whole = format!("{}-whole", e.name);
         let merged = format!("{}-merged", e.name);
-        let common_args = ["--trials", trials.as_str(), "--threads", "2"];
+        let mut common_args = vec!["--trials", trials.as_str(), "--threads", "2"];
+        if exp.configs.iter().any(|c| c.engine.is_some()) {
+            // An engine experiment renders with POV-Ray: a few scenes,
+            // no timing renders, and only where the binary is installed.
+            if mediabench::engine::find_binary("povray").is_none() {
+                use std::io::Write;
+                let _ = writeln!(
+                    std::io::stderr(),
+                    "SKIPPED {}: `povray` is not on PATH",
+                    e.name
+                );
+                continue;
+            }
+            common_args.extend(["--scenes", "absemit,grad,noise", "--timing-budget", "0"]);
+        }
         let mut args = vec!["run", e.name, "--out", whole.as_str()];
         args.extend(common_args);
         ok(&args, &d);

@@ -30,7 +30,7 @@ pub const MIN_PIXELS: usize = 16;
 
 /// The large timing render's target trace time, seconds (POV-Ray's
 /// "Trace Time" has 1 ms resolution); the small one has half its pixels.
-pub const TIMING_TARGET_S: f64 = 0.1;
+pub const TIMING_TARGET_S: f64 = 0.2;
 
 /// The largest timing render, pixels.
 pub const MAX_TIMING_PIXELS: usize = 1 << 22;
@@ -154,7 +154,8 @@ pub fn data(
     let text = export(scene, &opts).map_err(|r| CellError::Refused(r.reason))?;
     std::fs::create_dir_all(dir)?;
     let pov = dir.join("scene.pov");
-    crate::fsutil::write_atomic(&pov, text.as_bytes())?;
+    // A scratch file of the run (removed at its end): no sync needed.
+    std::fs::write(&pov, text.as_bytes())?;
     let t = Instant::now();
     let ((w, h), shared, per) = data_size(plan);
     let predict = t.elapsed();

@@ -132,6 +132,14 @@ pub struct EngineRecord {
     pub checksum: String,
     /// The configurations it rendered.
     pub configs: Vec<String>,
+    /// POV-Ray's trace time over its cells' timing renders, seconds
+    /// (absent without timing renders).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub timing_trace_seconds: Option<f64>,
+    /// The harness's own time over its cells (export, files, PNG
+    /// decoding, bookkeeping), seconds.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub harness_seconds: Option<f64>,
 }
 
 /// One configuration as the manifest records it.

@@ -98,6 +98,54 @@ pub fn identity_lines(r: &Results) -> Vec<String> {
         text("build_id")
     ));
     lines.push(build);
+    lines.extend(engine_lines(m));
+    lines
+}
+
+/// The engines' lines (docs/engine.md §5): which binary rendered which
+/// configurations, and what an engine cell's trials are.
+fn engine_lines(m: &serde_json::Value) -> Vec<String> {
+    let Some(list) = m.get("engines").and_then(|v| v.as_array()) else {
+        return Vec::new();
+    };
+    let mut lines = Vec::new();
+    for e in list {
+        let text = |k: &str| e.get(k).and_then(|v| v.as_str()).unwrap_or("unknown");
+        let configs: Vec<String> = e
+            .get("configs")
+            .and_then(|v| v.as_array())
+            .map(|a| a.iter().filter_map(|x| x.as_str()).map(|x| format!("`{x}`")).collect())
+            .unwrap_or_default();
+        let mut line = format!(
+            "Engine: {} = `{}` ({}, {}) rendered {}",
+            text("engine"),
+            text("path"),
+            text("version"),
+            text("checksum"),
+            configs.join(", ")
+        );
+        let num = |k: &str| e.get(k).and_then(|v| v.as_f64());
+        if let (Some(h), Some(t)) = (num("harness_seconds"), num("timing_trace_seconds")) {
+            if t > 0.0 {
+                line.push_str(&format!(
+                    "; the harness's own time (export, PNG decoding, bookkeeping) was {:.1}% of POV-Ray's trace time in the timing renders",
+                    100.0 * h / t
+                ));
+            }
+        }
+        lines.push(line);
+    }
+    lines.push(
+        "Engine cells: each render restarts POV-Ray's 32768-entry media random table, so a \
+         repeated render repeats exactly. An engine cell's trials are therefore the pixels of \
+         one data render, sized so that its draws stay within the table (summary.csv \
+         `shared_trials` counts pixels that reuse entries), never repeated renders; every \
+         engine cell draws the same table entries, so engine cells are paired across runs and \
+         builds. Their values are 16-bit codes: each error has the quantisation bound \
+         1/131070 per pixel beside it (`quant_bound`); their samples columns are empty \
+         (POV-Ray counts media samples per image: `draws_per_pixel`)."
+            .to_string(),
+    );
     lines
 }
 
