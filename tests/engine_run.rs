@@ -158,7 +158,10 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
     assert_eq!(m4["status"], "rejected");
     assert!(m4["message"].contains("whole-ray"), "{m4:?}");
     let report = std::fs::read_to_string(a.join("report.md")).unwrap();
-    assert!(report.contains("not renderable by POV-Ray"), "report.md");
+    assert!(
+        report.contains("Not renderable by POV-Ray") && report.contains("`noise/m2@povray`"),
+        "report.md"
+    );
     assert!(report.contains("repeated render repeats exactly"), "report.md");
 
     // The manifest names the binary, its version and checksum.
@@ -223,17 +226,17 @@ fn a_bad_engine_or_binary_is_exit_2_with_its_place() {
         (
             "engine = \"blender\"",
             &[],
-            "bad.toml:9:10: configs[0].engine",
+            "bad.toml:8:10: field `configs[0].engine`",
         ),
         (
             "engine = \"povray\"\nbinary = \"/nonexistent/povray\"",
             &[],
-            "bad.toml:10:10: configs[0].binary",
+            "bad.toml:9:10: field `configs[0].binary`",
         ),
         (
             "binary = \"povray\"",
             &[],
-            "bad.toml:9:10: configs[0].binary",
+            "bad.toml:8:10: field `configs[0].binary`",
         ),
         ("", &["--engine", "blender"], "unknown engine `blender`"),
         (

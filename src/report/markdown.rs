@@ -99,7 +99,42 @@ pub fn identity_lines(r: &Results) -> Vec<String> {
     ));
     lines.push(build);
     lines.extend(engine_lines(m));
+    lines.extend(unrenderable_lines(r));
     lines
+}
+
+/// The cells POV-Ray cannot render, grouped by reason (summary.csv's
+/// rejected rows whose message starts "not renderable by POV-Ray").
+fn unrenderable_lines(r: &Results) -> Vec<String> {
+    const PREFIX: &str = "not renderable by POV-Ray: ";
+    let mut by: Vec<(String, Vec<String>)> = Vec::new();
+    for c in &r.cells {
+        let Some(reason) = c.message.strip_prefix(PREFIX) else {
+            continue;
+        };
+        // The reason without per-cell counts, so that alike cells group.
+        let key = if reason.contains("clip at 1") {
+            "a pixel reads 65535: the value would clip at 1".to_string()
+        } else if reason.contains("quantisation") {
+            "the mean value is below 4 16-bit codes: quantisation (1/131070 per pixel) dominates"
+                .to_string()
+        } else {
+            reason.to_string()
+        };
+        match by.iter_mut().find(|(k, _)| *k == key) {
+            Some((_, v)) => v.push(format!("`{}`", c.cell)),
+            None => by.push((key, vec![format!("`{}`", c.cell)])),
+        }
+    }
+    by.into_iter()
+        .map(|(k, v)| {
+            format!(
+                "Not renderable by POV-Ray ({} cells, rows in summary.csv with the exact reason): {k}: {}",
+                v.len(),
+                v.join(", ")
+            )
+        })
+        .collect()
 }
 
 /// The engines' lines (docs/engine.md §5): which binary rendered which
@@ -143,7 +178,8 @@ fn engine_lines(m: &serde_json::Value) -> Vec<String> {
          engine cell draws the same table entries, so engine cells are paired across runs and \
          builds. Their values are 16-bit codes: each error has the quantisation bound \
          1/131070 per pixel beside it (`quant_bound`); their samples columns are empty \
-         (POV-Ray counts media samples per image: `draws_per_pixel`)."
+         (POV-Ray counts media samples per image: `draws_per_pixel`); they have no timing \
+         batches, so the efficiency table takes the model's cells only"
             .to_string(),
     );
     lines
