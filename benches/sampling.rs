@@ -138,6 +138,7 @@ fn runner_overhead(c: &mut Criterion) {
     let inputs = |_: &CellPlan| CellInputs {
         truth: [0.6, 0.5, 0.35],
         coverage: None,
+        given: None,
     };
     let mut g = c.benchmark_group("runner");
     g.measurement_time(Duration::from_secs(2)).sample_size(20);

@@ -194,13 +194,16 @@ pub fn run(
                 .get(&cell.index)
                 .map(|d| std::sync::Arc::new(d.estimates.clone())),
             // An engine's pixels carry no stop events.
-            coverage: cell.plan().filter(|_| !engines.data.contains_key(&cell.index)).and_then(|p| {
-                crate::coverage::CellTruth::for_cell(
-                    &plan.experiment.scenes[cell.scene],
-                    p,
-                    &moments,
-                )
-            }),
+            coverage: cell
+                .plan()
+                .filter(|_| !engines.data.contains_key(&cell.index))
+                .and_then(|p| {
+                    crate::coverage::CellTruth::for_cell(
+                        &plan.experiment.scenes[cell.scene],
+                        p,
+                        &moments,
+                    )
+                }),
         };
         let results = runner::run(
             &plan,
@@ -477,25 +480,26 @@ fn engine_phase(plan: &mut RunPlan, opts: &DriverOptions) -> Result<Engines, Dri
     } else {
         indicatif::ProgressBar::hidden()
     };
-    let rendered: Vec<(usize, PathBuf, Result<cells::DataRender, CellError>)> = pool.install(|| {
-        todo.par_iter()
-            .map(|(k, binary)| {
-                let cell = &plan.cells[*k];
-                let cfg = &plan.experiment.configs[cell.config];
-                let scene = &plan.experiment.scenes[cell.scene];
-                let r = cells::data(
-                    scene,
-                    &cfg.method,
-                    cell.plan().expect("ready"),
-                    &cfg.engine.as_ref().expect("engine").name,
-                    binary,
-                    &dir.join(format!("cell{}", cell.index)),
-                );
-                bar.inc(1);
-                (*k, binary.clone(), r)
-            })
-            .collect()
-    });
+    let rendered: Vec<(usize, PathBuf, Result<cells::DataRender, CellError>)> =
+        pool.install(|| {
+            todo.par_iter()
+                .map(|(k, binary)| {
+                    let cell = &plan.cells[*k];
+                    let cfg = &plan.experiment.configs[cell.config];
+                    let scene = &plan.experiment.scenes[cell.scene];
+                    let r = cells::data(
+                        scene,
+                        &cfg.method,
+                        cell.plan().expect("ready"),
+                        &cfg.engine.as_ref().expect("engine").name,
+                        binary,
+                        &dir.join(format!("cell{}", cell.index)),
+                    );
+                    bar.inc(1);
+                    (*k, binary.clone(), r)
+                })
+                .collect()
+        });
     bar.finish_and_clear();
     for (k, binary, r) in rendered {
         let cell = &mut plan.cells[k];
@@ -514,8 +518,9 @@ fn engine_phase(plan: &mut RunPlan, opts: &DriverOptions) -> Result<Engines, Dri
                 );
             }
             Err(CellError::Refused(reason)) => {
-                cell.status =
-                    crate::experiment::CellStatus::Rejected(format!("not renderable by POV-Ray: {reason}"));
+                cell.status = crate::experiment::CellStatus::Rejected(format!(
+                    "not renderable by POV-Ray: {reason}"
+                ));
             }
             Err(e) => {
                 engines.remove_dir();

@@ -97,7 +97,10 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
         let e = row(&summary, &format!("{scene}/m2@povray"));
         assert_eq!(e["status"], "ok", "{e:?}");
         assert_eq!(e["engine"], "povray");
-        assert_eq!(e["samples_mean"], "", "an engine cell has no per-trial samples");
+        assert_eq!(
+            e["samples_mean"], "",
+            "an engine cell has no per-trial samples"
+        );
         let q: f64 = e["quant_bound"].parse().unwrap();
         assert_eq!(q, 1.0 / 131070.0);
         let dpp: f64 = e["draws_per_pixel"].parse().unwrap();
@@ -162,7 +165,10 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
         report.contains("Not renderable by POV-Ray") && report.contains("`noise/m2@povray`"),
         "report.md"
     );
-    assert!(report.contains("repeated render repeats exactly"), "report.md");
+    assert!(
+        report.contains("repeated render repeats exactly"),
+        "report.md"
+    );
 
     // The manifest names the binary, its version and checksum.
     let m: serde_json::Value =
@@ -183,7 +189,10 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
     let t = row(&timing, "absemit/m2@povray");
     let share: f64 = t["engine_harness_share"].parse().unwrap();
     assert!(share.is_finite() && share > 0.0, "{t:?}");
-    assert!(t["engine_ns_per_ray"].parse::<f64>().unwrap() > 0.0, "{t:?}");
+    assert!(
+        t["engine_ns_per_ray"].parse::<f64>().unwrap() > 0.0,
+        "{t:?}"
+    );
 
     // Two engine runs are paired: the same data, so compare exits 0,
     // and its samples test is skipped on the engine cells.
@@ -239,11 +248,7 @@ fn a_bad_engine_or_binary_is_exit_2_with_its_place() {
             "bad.toml:8:10: field `configs[0].binary`",
         ),
         ("", &["--engine", "blender"], "unknown engine `blender`"),
-        (
-            "",
-            &["--engine", "povray=/nonexistent/povray"],
-            "--engine",
-        ),
+        ("", &["--engine", "povray=/nonexistent/povray"], "--engine"),
         (
             "engine = \"povray\"",
             &["--engine", "povray=/etc/hostname"],

@@ -49,7 +49,7 @@ fn three_shards_merge_into_the_unsharded_run_for_every_embedded_experiment() {
             common_args.extend(["--scenes", "absemit,grad,noise", "--timing-budget", "0"]);
         }
         let mut args = vec!["run", e.name, "--out", whole.as_str()];
-        args.extend(common_args);
+        args.extend(common_args.iter().copied());
         ok(&args, &d);
         let mut shards = Vec::new();
         for i in 1..=3 {
@@ -63,7 +63,7 @@ fn three_shards_merge_into_the_unsharded_run_for_every_embedded_experiment() {
                 "--out",
                 out.as_str(),
             ];
-            args.extend(common_args);
+            args.extend(common_args.iter().copied());
             ok(&args, &d);
             shards.push(out);
         }

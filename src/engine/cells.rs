@@ -63,8 +63,12 @@ pub fn resolve(spec: &EngineSpec) -> Result<Binary, InputError> {
             }
         ))
     })?;
-    let version = super::render::version(&path)
-        .map_err(|e| spec.error(format!("{} is not a usable POV-Ray binary: {e}", path.display())))?;
+    let version = super::render::version(&path).map_err(|e| {
+        spec.error(format!(
+            "{} is not a usable POV-Ray binary: {e}",
+            path.display()
+        ))
+    })?;
     let checksum = super::render::checksum(&path)
         .map_err(|e| spec.error(format!("cannot read {}: {e}", path.display())))?;
     Ok(Binary {
@@ -184,7 +188,10 @@ pub fn data(
         exit_note: r.exit_note.clone(),
         timing: None,
     };
-    let harness = start.elapsed().saturating_sub(r.wall).saturating_sub(predict);
+    let harness = start
+        .elapsed()
+        .saturating_sub(r.wall)
+        .saturating_sub(predict);
     Ok(DataRender {
         estimates,
         info,

@@ -265,7 +265,11 @@ impl<'a> CellRun<'a> {
                 }
                 rows.push(TrialRow {
                     trial: t,
-                    seed: if given.is_some() { 0 } else { trial_seed(seed, t) },
+                    seed: if given.is_some() {
+                        0
+                    } else {
+                        trial_seed(seed, t)
+                    },
                     estimate: *e,
                     sq_err,
                     given: given.is_some(),

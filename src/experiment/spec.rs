@@ -572,11 +572,7 @@ impl Builder<'_> {
             );
         }
         let (text, at, f) = match binary {
-            Some(bin) => (
-                bin.get_ref().clone(),
-                span(bin),
-                format!("{field}.binary"),
-            ),
+            Some(bin) => (bin.get_ref().clone(), span(bin), format!("{field}.binary")),
             None => ("povray".to_string(), span(e), format!("{field}.engine")),
         };
         if text.trim().is_empty() || text.contains('\0') {

@@ -149,7 +149,12 @@ fn engine_lines(m: &serde_json::Value) -> Vec<String> {
         let configs: Vec<String> = e
             .get("configs")
             .and_then(|v| v.as_array())
-            .map(|a| a.iter().filter_map(|x| x.as_str()).map(|x| format!("`{x}`")).collect())
+            .map(|a| {
+                a.iter()
+                    .filter_map(|x| x.as_str())
+                    .map(|x| format!("`{x}`"))
+                    .collect()
+            })
             .unwrap_or_default();
         let mut line = format!(
             "Engine: {} = `{}` ({}, {}) rendered {}",

@@ -210,10 +210,7 @@ pub fn summary_row(
                 row.insert("image", format!("{}x{}", x.width, x.height));
                 row.insert("draws_per_pixel", num(x.draws_per_pixel()));
                 row.insert("shared_trials", x.shared_trials.to_string());
-                row.insert(
-                    "quant_bound",
-                    num(crate::experiment::external::QUANT_BOUND),
-                );
+                row.insert("quant_bound", num(crate::experiment::external::QUANT_BOUND));
                 if let Some(note) = &x.exit_note {
                     row.insert("message", note.clone());
                 }
@@ -441,10 +438,7 @@ pub fn write_timing(
                     opt(CellSummary::new(&r.acc, tr.rgb).efficiency(x.ns_per_ray)),
                 );
             }
-            row.insert(
-                "engine_pixels",
-                format!("{};{}", x.pixels[0], x.pixels[1]),
-            );
+            row.insert("engine_pixels", format!("{};{}", x.pixels[0], x.pixels[1]));
             row.insert(
                 "engine_trace_s",
                 format!("{};{}", num(x.trace_s[0]), num(x.trace_s[1])),
