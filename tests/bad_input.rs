@@ -192,6 +192,59 @@ fn a_good_experiment_runs() {
     assert!(out);
 }
 
+/// POV-Ray's parser refuses methods 4 to 8, so a POV-Ray profile (every
+/// profile but `corrected`) with a whole-ray estimator is bad input: exit
+/// 2 with the file, line and field, saying where those estimators run,
+/// and nothing written; the corrected profile runs them.
+#[test]
+fn pov_profiles_refuse_the_whole_ray_estimators() {
+    for profile in ["doc-3.6", "pov-3.6.1", "pov-3.7.0", "pov-3.8"] {
+        for m in 4..=8 {
+            let text = GOOD_EXP
+                .replace("pov-3.8", profile)
+                .replace("method = 1", &format!("method = {m}"));
+            let (code, err, out) = run_exp(&format!("whole-{profile}-{m}"), &text);
+            assert_eq!(code, 2, "{profile}/{m}: {err}");
+            for n in [
+                "e.toml:9:",
+                "configs[0].set.method",
+                "only under the corrected profile",
+                "Sample method choices are 1, 2, or 3.",
+            ] {
+                assert!(err.contains(n), "{profile}/{m}: `{n}` missing from:\n{err}");
+            }
+            assert!(!out, "{profile}/{m}: an output directory was created");
+        }
+    }
+    // A sweep of `method` names the value that is refused.
+    let sweep = r#"name = "e"
+trials = 4
+[scenes]
+names = ["absemit"]
+[[sweeps]]
+label = "m"
+profiles = ["corrected", "pov-3.7.0"]
+keyword = "method"
+values = [1, 6]
+"#;
+    let (code, err, out) = run_exp("whole-sweep", sweep);
+    assert_eq!(code, 2, "{err}");
+    for n in [
+        "e.toml:9:",
+        "sweeps[0].values",
+        "method 6 (marching)",
+        "pov-3.7.0",
+    ] {
+        assert!(err.contains(n), "`{n}` missing from:\n{err}");
+    }
+    assert!(!out);
+    let ok = GOOD_EXP
+        .replace("pov-3.8", "corrected")
+        .replace("method = 1", "method = 7\nsamples = 2");
+    let (code, err, _) = run_exp("whole-corrected", &ok);
+    assert_eq!(code, 0, "{err}");
+}
+
 #[test]
 fn experiment_errors_name_file_line_field_and_touch_nothing() {
     let cases: &[(&str, String, &[&str])] = &[

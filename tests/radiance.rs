@@ -467,3 +467,37 @@ fn zero_light_work_without_scattering() {
         }
     }
 }
+
+/// The experiment's sample budget (`max_samples_per_ray`) caps the
+/// whole-ray estimators too: it counts view-ray points (the `samples`
+/// counter; transmittance lookups have their own budget), each estimator
+/// stops at the cap, and the estimate records `budget_hit`. Below the
+/// estimate's own count the capped estimate takes exactly the cap; at or
+/// above it the estimate is the uncapped one, bit for bit. Deterministic
+/// counters, no α.
+#[test]
+fn the_sample_budget_caps_the_whole_ray_estimators() {
+    for name in ["absemit", "spot1soft", "bands", "grad"] {
+        let s = scene(name);
+        for (method, est) in MODERN {
+            let cfg = config(
+                ProfileId::Corrected,
+                &[("method", method), ("samples", "64")],
+            );
+            let (free, _) = plan(&s, &cfg).estimate_once(Seeded::new(21));
+            let n = free.counters.samples;
+            assert_eq!(free.counters.budget_hit, 0, "{name}/{est}");
+            assert!(n > 8, "{name}/{est}: only {n} samples uncapped");
+            let cap = n / 2;
+            let capped = plan(&s, &cfg).with_sample_budget(cap).unwrap();
+            let (e, _) = capped.estimate_once(Seeded::new(21));
+            assert_eq!(e.counters.samples, cap, "{name}/{est}");
+            assert_eq!(e.counters.budget_hit, 1, "{name}/{est}");
+            assert!(e.is_finite(), "{name}/{est}");
+            let roomy = plan(&s, &cfg).with_sample_budget(n).unwrap();
+            let (e, _) = roomy.estimate_once(Seeded::new(21));
+            assert_eq!(e.counters.budget_hit, 0, "{name}/{est}");
+            assert_eq!(e.radiance, free.radiance, "{name}/{est}");
+        }
+    }
+}

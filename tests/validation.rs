@@ -60,6 +60,31 @@ fn method_outside_one_to_three() {
 }
 
 #[test]
+fn pov_profiles_refuse_the_whole_ray_estimators() {
+    // POV-Ray's parser takes methods 1 to 3 only: under its profiles the
+    // whole-ray estimators (4 to 8) get its message; the corrected profile
+    // runs them.
+    for p in [
+        ProfileId::Doc36,
+        ProfileId::Pov361,
+        ProfileId::Pov370,
+        ProfileId::Pov38,
+    ] {
+        for v in ["4", "5", "6", "7", "8"] {
+            let (e, msg) = error(p, &[("method", v)]);
+            assert!(matches!(e, ParamError::Method { .. }), "{p}/{v}");
+            assert_eq!(msg, "Sample method choices are 1, 2, or 3.");
+            let why = p.check_method(v.parse().unwrap()).unwrap_err();
+            assert!(why.contains("only under the corrected profile"), "{why}");
+        }
+        assert!(accepted(p, &[("method", "3")]));
+    }
+    for v in ["4", "5", "6", "7", "8"] {
+        assert!(accepted(ProfileId::Corrected, &[("method", v)]), "{v}");
+    }
+}
+
+#[test]
 fn aa_level_below_one() {
     let (_, msg) = error(ProfileId::Pov38, &[("aa_level", "0")]);
     assert_eq!(msg, "aa_level in media must be at least one.");

@@ -389,6 +389,16 @@ fn span<T>(s: &Spanned<T>) -> Option<Range<usize>> {
 }
 
 /// A TOML value as the text `MediaSettings::set` or `Switches::set` takes.
+/// The method numbers `profile` runs, for an error's allowed values.
+fn methods_of(profile: ProfileId) -> String {
+    crate::sampling::Method::ALL
+        .iter()
+        .filter(|m| profile.check_method(m.number() as i64).is_ok())
+        .map(|m| m.number().to_string())
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
 fn value_text(v: &toml::Value) -> Option<String> {
     match v {
         toml::Value::Integer(i) => Some(i.to_string()),
@@ -473,6 +483,16 @@ impl Builder<'_> {
             };
         }
         cfg.settings = self.settings(field, set)?;
+        if let Some((_, v)) = set.iter().find(|(k, _)| k.get_ref() == "method") {
+            if let Err(e) = p.check_method(cfg.settings.method.unwrap_or(1)) {
+                return self.err(
+                    span(v),
+                    &format!("{field}.set.method"),
+                    e,
+                    Some(methods_of(p)),
+                );
+            }
+        }
         for (k, v) in switches {
             let key = k.get_ref();
             let text = value_text(v.get_ref()).unwrap_or_default();
@@ -1331,6 +1351,16 @@ impl Experiment {
                     if let Err(e) = one.check_universal() {
                         return b.err(span(v), &format!("{field}.values"), e.to_string(), None);
                     }
+                    if let Some(m) = one.method {
+                        if let Err(e) = method.profile.check_method(m) {
+                            return b.err(
+                                span(v),
+                                &format!("{field}.values"),
+                                e,
+                                Some(methods_of(method.profile)),
+                            );
+                        }
+                    }
                     let base = s.label.get_ref().clone();
                     let entry = ConfigEntry::new(
                         format!("{base}/{text}"),
@@ -1378,12 +1408,17 @@ impl Experiment {
             }
             let mut methods = Vec::new();
             for m in &nf.methods {
-                if !(1..=3).contains(m.get_ref()) {
+                if crate::sampling::Method::from_number(*m.get_ref()).is_none() {
+                    let all = crate::sampling::Method::ALL
+                        .iter()
+                        .map(|m| m.number().to_string())
+                        .collect::<Vec<_>>()
+                        .join(", ");
                     return b.err(
                         span(m),
                         &format!("{field}.methods"),
-                        "methods are 1, 2 and 3",
-                        Some("1, 2, 3".into()),
+                        "not a method number of the estimator registry",
+                        Some(all),
                     );
                 }
                 methods.push(*m.get_ref() as u8);

@@ -45,7 +45,11 @@ pub fn issues(result: &CellResult, summary: &CellSummary) -> Vec<&'static str> {
 }
 
 /// The verdict on a cell with issues `found`, and the note that explains
-/// them: the first note that applies and names every issue found.
+/// them: the first note that applies and names every issue found. Notes
+/// may name any method of the registry, the whole-ray estimators (methods
+/// 4 to 8, docs/radiance.md) too; but those estimators must stay finite
+/// on every stiff and extreme case, so a non-finite estimate of theirs is
+/// a harness defect whatever a note says.
 pub fn verdict<'n>(
     notes: &'n [StabilityNote],
     scene: &str,
@@ -56,6 +60,15 @@ pub fn verdict<'n>(
 ) -> (&'static str, Option<&'n StabilityNote>) {
     if found.is_empty() {
         return ("ok", None);
+    }
+    let whole_ray =
+        crate::sampling::Method::from_number(method as i64).is_some_and(|m| m.whole_ray());
+    if whole_ray
+        && found
+            .iter()
+            .any(|f| *f == "nonfinite" || *f == "va-nonfinite")
+    {
+        return ("harness-defect", None);
     }
     match notes
         .iter()
@@ -175,5 +188,33 @@ mod tests {
         );
         assert_eq!(v("sky", p, 2, &["large-error"]), "method-limit");
         assert_eq!(v("sky", p, 2, &["negative"]), "harness-defect");
+    }
+
+    #[test]
+    fn notes_name_the_whole_ray_estimators_but_never_excuse_a_nan() {
+        let mut n = note(
+            "method-limit",
+            &["dense1e6"],
+            &[6],
+            &["large-error", "nonfinite"],
+        );
+        n.profiles = vec![ProfileId::Corrected];
+        let notes = [n];
+        let v = |m: u8, found: &[&str]| {
+            verdict(
+                &notes,
+                "dense1e6",
+                "modern/6",
+                ProfileId::Corrected,
+                m,
+                found,
+            )
+            .0
+        };
+        assert_eq!(v(6, &["large-error"]), "method-limit");
+        assert_eq!(v(7, &["large-error"]), "harness-defect");
+        // A note may name `nonfinite`, but not for a whole-ray estimator.
+        assert_eq!(v(6, &["nonfinite"]), "harness-defect");
+        assert_eq!(v(6, &["large-error", "nonfinite"]), "harness-defect");
     }
 }

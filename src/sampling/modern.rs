@@ -37,6 +37,10 @@ use std::sync::Arc;
 /// stops after a few collisions.
 pub const ROULETTE: f64 = 0.05;
 
+/// The uniform share of the emission estimator's defensive mixture
+/// beside the light samplers (`Tracer::emission_flights`).
+pub const DEFENSIVE: f64 = 0.25;
+
 /// A transmittance estimator chosen by name from `transmittance::REGISTRY`.
 #[derive(Clone)]
 pub(crate) struct TChoice {
@@ -248,6 +252,15 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
             .modern
             .as_deref()
             .expect("a whole-ray estimator's plan has its data")
+    }
+
+    /// True once the view ray has taken the experiment's sample budget
+    /// (`max_samples_per_ray`): a whole-ray estimator asks before every
+    /// view-ray point and stops there, and the estimate records
+    /// `budget_hit` (the estimate is then truncated, and biased).
+    #[inline]
+    pub(crate) fn capped(&mut self) -> bool {
+        self.over_budget()
     }
 
     /// One uniform, counted, at full precision.
@@ -491,7 +504,7 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
                 continue;
             };
             self.advance(ext, &mut chain, x);
-            if chain.dead() {
+            if chain.dead() || self.capped() {
                 break;
             }
             let k = self.coeffs(x);
@@ -507,11 +520,19 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
     }
 
     /// The emission estimator beside the light samplers (docs/radiance.md):
-    /// n points stratified in the truncated free-flight distribution of
-    /// the flight rate on [0, L], t_j = F⁻¹((j + ξ_j)/n), each scoring
-    /// T̂(0, t_j)·ε(t_j)/(n·pdf(t_j)); robust where the medium is thick
-    /// (the points follow the attenuation). Returns (emission part,
-    /// T̂(0, L)); without emission, only T̂(0, L).
+    /// n points stratified in a defensive mixture on [0, L] of the
+    /// truncated free-flight distribution of the flight rate (weight
+    /// 1 − [`DEFENSIVE`]) and the uniform one (weight [`DEFENSIVE`]):
+    /// u_j = (j + ξ_j)/n, below 1 − DEFENSIVE mapped through the free
+    /// flight's inverse cdf, above it uniformly; each point scores
+    /// T̂(0, t_j)·ε(t_j)/(n·q(t_j)) with q the mixture's pdf. The free
+    /// flights follow the attenuation where the medium is thick; the
+    /// uniform part keeps q > 0 everywhere, where the flight rate (the
+    /// largest channel's majorant) would leave a thinner channel's
+    /// emission beyond its reach (chroma1e6: the free-flight pdf
+    /// underflows to 0 past optical depth ~745 of the densest channel,
+    /// and its draws never pass ~37). Returns (emission part, T̂(0, L));
+    /// without emission, only T̂(0, L).
     pub(crate) fn emission_flights(&mut self, ext: &RayExtinction<'_>) -> ([f64; 3], [f64; 3]) {
         let plan: &PlanT<T> = self.plan;
         let m = plan.modern.as_deref().expect("whole-ray plan");
@@ -520,18 +541,29 @@ impl<T: Channel, U: Uniform> Tracer<'_, T, U> {
         let mut l = [0.0; 3];
         if plan.work.emission {
             let ff = FreeFlight::new(&m.flight, 0.0, depth);
-            for j in 0..n {
-                let x = ff.sample((j as f64 + self.xi()) / n as f64);
+            let split = 1.0 - DEFENSIVE;
+            let mut pts: Vec<f64> = (0..n)
+                .map(|j| {
+                    let u = (j as f64 + self.xi()) / n as f64;
+                    if u < split {
+                        ff.sample(u / split)
+                    } else {
+                        (((u - split) / DEFENSIVE) * depth).min(depth)
+                    }
+                })
+                .collect();
+            pts.sort_by(f64::total_cmp);
+            for x in pts {
                 self.advance(ext, &mut chain, x);
-                if chain.dead() {
+                if chain.dead() || self.capped() {
                     break;
                 }
-                let pdf = ff.pdf(x);
-                if !(pdf > 0.0 && pdf.is_finite()) {
+                let q = split * ff.pdf(x) + DEFENSIVE / depth;
+                if !(q > 0.0 && q.is_finite()) {
                     continue;
                 }
                 let k = self.coeffs(x);
-                add_scaled(&mut l, 1.0 / (n as f64 * pdf), mul(chain.w, k.emission));
+                add_scaled(&mut l, 1.0 / (n as f64 * q), mul(chain.w, k.emission));
             }
         }
         self.advance(ext, &mut chain, depth);

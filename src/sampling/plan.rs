@@ -164,7 +164,18 @@ pub fn resolve_settings(scene: &Scene, cfg: &MethodConfig) -> Result<Vec<Resolve
         .enumerate()
         .map(|(i, m)| {
             let s = cfg.settings.or(m.settings.or(defaults));
-            Resolved::validate(&s, range).map_err(|error| SetupError::Param { medium: i, error })
+            let r = Resolved::validate(&s, range)
+                .map_err(|error| SetupError::Param { medium: i, error })?;
+            // POV-Ray's parser refuses the whole-ray estimators, with its
+            // own message (`ProfileId::check_method`).
+            let value = r.method.number() as i64;
+            cfg.profile
+                .check_method(value)
+                .map_err(|_| SetupError::Param {
+                    medium: i,
+                    error: super::settings::ParamError::Method { value },
+                })?;
+            Ok(r)
         })
         .collect()
 }

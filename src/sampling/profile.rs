@@ -150,6 +150,31 @@ impl ProfileId {
         }
     }
 
+    /// True for the profiles that reproduce POV-Ray (its code or its
+    /// documentation): every profile but `corrected`.
+    pub fn is_povray(self) -> bool {
+        self != ProfileId::Corrected
+    }
+
+    /// Checks that `method` runs under this profile. POV-Ray's parser
+    /// takes methods 1, 2 and 3 only ("Sample method choices are 1, 2, or
+    /// 3."), so a POV-Ray profile refuses the whole-ray estimators
+    /// (methods 4 to 8, docs/radiance.md), which run only under the
+    /// corrected profile. Numbers outside the registry are the settings'
+    /// own error.
+    pub fn check_method(self, method: i64) -> Result<(), String> {
+        match super::estimators::Method::from_number(method) {
+            Some(m) if m.whole_ray() && self.is_povray() => Err(format!(
+                "method {method} ({}) is a whole-ray estimator that POV-Ray does not have \
+                 (POV-Ray: \"Sample method choices are 1, 2, or 3.\"); methods 4 to 8 run \
+                 only under the corrected profile, not under {}",
+                m.name(),
+                self.name()
+            )),
+            _ => Ok(()),
+        }
+    }
+
     /// The range of `confidence` the profile's parser accepts.
     pub fn confidence_range(self) -> ConfidenceRange {
         match self {

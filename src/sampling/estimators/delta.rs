@@ -36,7 +36,7 @@ impl ViewEstimator for Delta {
         let channels = if m.grey { 1 } else { 3 };
         let mut l = [0.0; 3];
         let mut tr = [0.0; 3];
-        for _ in 0..n {
+        'flights: for _ in 0..n {
             for c in 0..channels {
                 let mut x = 0.0;
                 let mut idx = 0;
@@ -48,6 +48,9 @@ impl ViewEstimator for Delta {
                         break;
                     };
                     x = tc;
+                    if t.capped() {
+                        break 'flights;
+                    }
                     let k = t.coeffs(tc);
                     let s = k.sigma_t[c];
                     if t.xi() * rate < s {

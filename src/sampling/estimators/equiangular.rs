@@ -44,7 +44,7 @@ impl ViewEstimator for Equiangular {
                     let u = (j as f64 + t.xi()) / n as f64;
                     let x = dist.sample(a, b, u);
                     t.advance(&ext, &mut chain, x);
-                    if chain.dead() {
+                    if chain.dead() || t.capped() {
                         break;
                     }
                     let pdf = dist.pdf(a, b, x);

@@ -52,7 +52,7 @@ impl ViewEstimator for Mis {
                 let mut chain = modern::Chain::new();
                 for &x in &pts {
                     t.advance(&ext, &mut chain, x);
-                    if chain.dead() {
+                    if chain.dead() || t.capped() {
                         break;
                     }
                     let pe = eq.pdf(a, b, x);

@@ -35,7 +35,7 @@ impl ViewEstimator for Tracking {
         let m = plan.modern.as_deref().expect("whole-ray plan");
         let mut l = [0.0; 3];
         let mut tr = [0.0; 3];
-        for _ in 0..n {
+        'flights: for _ in 0..n {
             let mut w = [1.0; 3];
             let mut x = 0.0;
             let mut idx = 0;
@@ -45,6 +45,9 @@ impl ViewEstimator for Tracking {
                     break;
                 };
                 x = tc;
+                if t.capped() {
+                    break 'flights;
+                }
                 let k = t.coeffs(tc);
                 let f = t.source(&k, tc);
                 add_scaled(&mut l, 1.0 / rate, mul(w, f));
