@@ -369,6 +369,7 @@ fn sig(x: f64) -> String {
 fn span_text(i: (Bound, Bound)) -> String {
     match (i.0, i.1) {
         (Bound::Value(a), Bound::Value(b)) => format!("{}–{}", sig(a), sig(b)),
+        (a, b) if a == b => a.text(),
         (a, b) => format!("{} to {}", a.text(), b.text()),
     }
 }
@@ -380,7 +381,7 @@ fn verdict(x: &Against, who: &str) -> String {
     } else if x.interval.0.above_one() {
         format!("POV-Ray's `{}` is faster at equal error", x.pov.config)
     } else {
-        "the interval contains 1: no clear winner".into()
+        "the interval contains 1 (or a bound leaves it open): no clear winner".into()
     }
 }
 
