@@ -25,7 +25,9 @@ fn povray(test: &str) -> Option<std::path::PathBuf> {
 
 /// A small engine experiment: two renderable scenes and one POV-Ray
 /// cannot express (value noise), method 2 by the model and by the engine,
-/// and method 4 (a whole-ray estimator) by the engine.
+/// and method 4 (a whole-ray estimator) by the engine. Method 4 is valid
+/// only under the corrected profile (the pov profiles refuse it as POV-Ray
+/// does); the engine then refuses it as a method POV-Ray does not have.
 const EXPERIMENT: &str = r#"
 name = "engine-small"
 seed = 7
@@ -48,8 +50,7 @@ engine = "povray"
 method = 2
 [[configs]]
 label = "m4"
-profile = "pov-3.7.0"
-pov_version = "3.7"
+profile = "corrected"
 engine = "povray"
 [configs.set]
 method = 4
