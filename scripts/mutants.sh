@@ -78,8 +78,8 @@ module_of() {
 tests_of() {
     case $1 in
         sampling) echo --lib --test method1 --test method2 --test method3 --test chi2 \
-            --test replay --test intervals --test strength_sampling --test radiance ;;
-        transmittance) echo --lib --test transmittance --test transmittance_edges \
+            --test replay --test intervals --test strength_sampling --test radiance --test validation ;;
+        transmittance) echo --lib --test transmittance --test transmittance_edges --test transmittance_scenes \
             --test strength_transmittance ;;
         stats) echo --lib --test strength_stats ;;
         coverage) echo --lib --test coverage --test strength_coverage ;;

@@ -196,7 +196,7 @@ impl Method {
 
     /// True when samples are combined by the estimator itself.
     pub fn deferred(self) -> bool {
-        false /* ~ changed by cargo-mutants ~ */
+        dispatch!(self, E => E::DEFERRED)
     }
 }
 
