@@ -158,7 +158,9 @@ fn pov_versions_parse_within_their_range() {
 #[test]
 fn bare_work_records_method_3_sub_intervals_only() {
     use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
-    let scene = mediabench::scene::catalogue::get("spot1soft").unwrap().unwrap();
+    let scene = mediabench::scene::catalogue::get("spot1soft")
+        .unwrap()
+        .unwrap();
     let mut checked = 0;
     for method in ["1", "2", "3"] {
         let mut cfg = MethodConfig::new(ProfileId::Pov38);
