@@ -23,7 +23,7 @@ pub const EXACT_MAX: usize = 25;
 /// The U statistic and the tie-corrected normal approximation with
 /// continuity correction are scipy's method, the one
 /// `statrs::stats_tests::mannwhitneyu` implements; they are computed here
-/// from one sort of the pooled values ([`rank_sum`]), O((n+m)·log(n+m)),
+/// from one sort of the pooled values (`rank_sum`), O((n+m)·log(n+m)),
 /// because statrs's ranking compares every pair of values first, which
 /// at 65,536 trials a side is 10¹⁰ comparisons per test. The results are
 /// the same to the bit (a unit test checks it against statrs). Without
