@@ -6,21 +6,11 @@
 //! Skips, with a notice on stderr, when `povray` is not on PATH.
 mod common;
 
-use common::fixture;
-use mediabench::engine::{find_binary, render};
-use mediabench::replay::{declares_to_set, read_png16};
-use std::io::Write;
+use common::povray;
 
-fn povray(test: &str) -> Option<std::path::PathBuf> {
-    let found = find_binary("povray");
-    if found.is_none() {
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: `povray` is not on PATH (apt-get install -y povray)"
-        );
-    }
-    found
-}
+use common::fixture;
+use mediabench::engine::render;
+use mediabench::replay::{declares_to_set, read_png16};
 
 #[test]
 fn exported_oracle_scenes_render_the_stored_fixtures_exactly() {

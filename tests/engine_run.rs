@@ -6,22 +6,11 @@
 //! not on PATH; the bad-input test needs no binary.
 mod common;
 
-use mediabench::engine::find_binary;
+use common::povray;
+
 use mediabench::sampling::ProfileId;
 use std::collections::BTreeMap;
-use std::io::Write;
 use std::path::Path;
-
-fn povray(test: &str) -> Option<std::path::PathBuf> {
-    let found = find_binary("povray");
-    if found.is_none() {
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: `povray` is not on PATH (apt-get install -y povray)"
-        );
-    }
-    found
-}
 
 /// A small engine experiment: two renderable scenes and one POV-Ray
 /// cannot express (value noise), method 2 by the model and by the engine,

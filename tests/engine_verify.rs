@@ -4,21 +4,10 @@
 //! Skips, with a notice on stderr, when `povray` is not on PATH.
 mod common;
 
-use mediabench::engine::find_binary;
-use std::collections::BTreeSet;
-use std::io::Write;
-use std::path::Path;
+use common::povray;
 
-fn povray(test: &str) -> Option<std::path::PathBuf> {
-    let found = find_binary("povray");
-    if found.is_none() {
-        let _ = writeln!(
-            std::io::stderr(),
-            "SKIPPED {test}: `povray` is not on PATH (apt-get install -y povray)"
-        );
-    }
-    found
-}
+use std::collections::BTreeSet;
+use std::path::Path;
 
 /// verify.csv as (scene, method) → status.
 fn statuses(dir: &Path) -> Vec<(String, String, String)> {

@@ -95,3 +95,17 @@ pub fn mediabench_ok(args: &[&str], dir: &Path) -> Output {
     );
     o
 }
+
+/// The `povray` binary on PATH, or None with a notice on stderr that the
+/// test `test` is skipped (CI installs POV-Ray; a user's machine may not).
+pub fn povray(test: &str) -> Option<PathBuf> {
+    use std::io::Write;
+    let found = mediabench::engine::find_binary("povray");
+    if found.is_none() {
+        let _ = writeln!(
+            std::io::stderr(),
+            "SKIPPED {test}: `povray` is not on PATH (apt-get install -y povray)"
+        );
+    }
+    found
+}
