@@ -10,11 +10,9 @@
 
 use super::export::{export, ExportOptions, CAMERA_SIZE};
 use super::render::{render, RenderError};
-use super::verify::{SIZES, TABLE};
 use crate::experiment::external::{self, ExternalInfo, ExternalTiming};
 use crate::experiment::spec::EngineSpec;
 use crate::input::InputError;
-use crate::replay::replay;
 use crate::sampling::{Estimate, MethodConfig, Plan};
 use crate::scene::Scene;
 use std::path::{Path, PathBuf};
@@ -111,32 +109,14 @@ pub struct DataRender {
     pub predicted_draws_per_pixel: f64,
 }
 
-/// The data render's size: the largest of [`SIZES`] down to
+/// The data render's size: the largest of [`SIZES`](super::verify::SIZES) down to
 /// [`MIN_PIXELS`] whose draws, as the model predicts them, stay within
 /// one pass over the table (at most 32767: the first draw reads entry 1);
 /// when none does, the smallest of those, and the trials that reuse
 /// table entries (those whose draws start past the table, at the model's
 /// mean draws per pixel).
 pub fn data_size(plan: &Plan) -> ((usize, usize), u64, f64) {
-    let sizes: Vec<(usize, usize)> = SIZES
-        .iter()
-        .copied()
-        .filter(|(w, h)| w * h >= MIN_PIXELS)
-        .collect();
-    let mut last = (sizes[sizes.len() - 1], 0u64);
-    for &(w, h) in &sizes {
-        let draws = replay(plan, w, h).media_samples;
-        last = ((w, h), draws);
-        if draws < TABLE {
-            return ((w, h), 0, draws as f64 / (w * h) as f64);
-        }
-    }
-    let ((w, h), draws) = last;
-    let pixels = (w * h) as u64;
-    let per = draws as f64 / pixels as f64;
-    // Pixels whose first draw lies within the first pass over the table.
-    let within = (((TABLE - 1) as f64 / per).floor() as u64).min(pixels);
-    ((w, h), pixels - within, per)
+    super::verify::sized(plan, MIN_PIXELS)
 }
 
 /// Exports `scene` under `cfg`, renders its data image with `binary` in

@@ -108,14 +108,30 @@ pub enum VerifyError {
 /// within one pass over the table (at most 32767 draws: the first draw
 /// reads entry 1), or 1×1.
 pub fn data_size(plan: &Plan) -> (usize, usize) {
-    // The model's draws for the first pixels; with varying draw counts
-    // the total is checked for each size in turn.
-    for &(w, h) in SIZES {
-        if replay(plan, w, h).media_samples < TABLE {
-            return (w, h);
+    sized(plan, 1).0
+}
+
+/// The largest image of [`SIZES`] with at least `min_pixels` pixels whose
+/// draws, as the model predicts them, stay within one pass over the
+/// table; when none does, the smallest of those, and the trials that
+/// reuse table entries (those whose draws start past the table, at the
+/// model's mean draws per pixel). Returns (size, shared trials, draws per
+/// pixel).
+pub fn sized(plan: &Plan, min_pixels: usize) -> ((usize, usize), u64, f64) {
+    let mut last = ((1, 1), 0u64);
+    for &(w, h) in SIZES.iter().filter(|(w, h)| w * h >= min_pixels) {
+        let draws = replay(plan, w, h).media_samples;
+        last = ((w, h), draws);
+        if draws < TABLE {
+            return ((w, h), 0, draws as f64 / (w * h) as f64);
         }
     }
-    (1, 1)
+    let ((w, h), draws) = last;
+    let pixels = (w * h) as u64;
+    let per = draws as f64 / pixels as f64;
+    // Pixels whose first draw lies within the first pass over the table.
+    let within = (((TABLE - 1) as f64 / per).floor() as u64).min(pixels);
+    ((w, h), pixels - within, per)
 }
 
 /// Largest code difference and differing pixels of two images.
