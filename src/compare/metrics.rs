@@ -9,7 +9,7 @@
 //! | `bias` | mean over channels of \|bias/truth\| | Welch's t per channel, Bonferroni over distinct channels |
 //! | `samples` | mean view-ray samples per ray | Mann–Whitney U on per-trial samples |
 //! | `nonfinite` | share of non-finite trials | two proportions |
-//! | `time` | median over batches of the time per ray in reference units (ns per ray in older files) | Mann–Whitney U on the batches (≥ 10 per side) |
+//! | `time` | median over batches of the time per ray in reference units (ns per ray in older files) | the between-run noise model ([`runnoise`]) on the batches (≥ 10 per side) |
 //! | `cost:M` | the timing stream's samples, density or light evaluations per ray | exact |
 //! | `coverage:M` | covered/events of measure M, per channel | two proportions |
 //!
@@ -19,6 +19,7 @@
 
 use super::hypothesis::{mann_whitney, two_proportions, welch, TestResult};
 use super::load::CellData;
+use super::runnoise;
 use super::{Direction, Row, Test, Verdict};
 
 /// The fewest timing batches per side for a time comparison.
@@ -108,13 +109,18 @@ fn mean(v: impl Iterator<Item = f64>) -> f64 {
 }
 
 /// The rows of every metric of a cell that ran on both sides.
-pub fn cell_rows(b: &CellData, c: &CellData, time: bool, coverage: bool) -> Vec<Row> {
+pub fn cell_rows(
+    b: &CellData,
+    c: &CellData,
+    time: Option<Option<runnoise::Drift>>,
+    coverage: bool,
+) -> Vec<Row> {
     let mut rows = vec![rmse(b, c), bias(b, c), samples(b, c)];
     if b.nonfinite > 0 || c.nonfinite > 0 {
         rows.push(nonfinite(b, c));
     }
-    if time {
-        rows.push(timing(b, c));
+    if let Some(drift) = time {
+        rows.push(timing(b, c, drift));
     }
     rows.extend(cost_rows(b, c));
     if coverage {
@@ -306,15 +312,19 @@ pub fn median(v: &[f64]) -> f64 {
     }
 }
 
-/// Time per ray: Mann–Whitney U over the timing batches, in units of
-/// the reference workload timed just before each batch when both sides
-/// have them (a change of the machine's speed cancels), else in ns.
-fn timing(b: &CellData, c: &CellData) -> Row {
-    let mut r = row(&b.id, "time");
+/// The batches a cell's time is compared on: in units of the reference
+/// workload timed within each batch when both sides have them (a change
+/// of the machine's speed cancels), else in ns; with a note. `Err` holds
+/// the note of a row that cannot be compared.
+pub fn time_batches<'a>(
+    b: &'a CellData,
+    c: &'a CellData,
+) -> Result<(&'a [f64], &'a [f64], String), String> {
+    let mut note = String::new();
     let (tb, tc) = match (&b.batch_ref, &c.batch_ref) {
         (Some(x), Some(y)) if !x.is_empty() && !y.is_empty() => {
             if let (Some(nb), Some(nc)) = (&b.batch_ns, &c.batch_ns) {
-                r.note = format!(
+                note = format!(
                     "reference units per ray; median CPU ns per ray {:.0} against {:.0}",
                     median(nb),
                     median(nc)
@@ -324,11 +334,36 @@ fn timing(b: &CellData, c: &CellData) -> Row {
         }
         _ => match (&b.batch_ns, &c.batch_ns) {
             (Some(x), Some(y)) => (x, y),
-            _ => {
-                r.note = "no timing row on one side".into();
-                return r;
-            }
+            _ => return Err("no timing row on one side".into()),
         },
+    };
+    Ok((tb, tc, note))
+}
+
+/// The two sides of a cell's time as the between-run model tests them,
+/// when both have at least [`MIN_BATCHES`] positive batches.
+pub fn time_sides(b: &CellData, c: &CellData) -> Option<(runnoise::Side, runnoise::Side)> {
+    let (tb, tc, _) = time_batches(b, c).ok()?;
+    if tb.len() < MIN_BATCHES || tc.len() < MIN_BATCHES {
+        return None;
+    }
+    Some((runnoise::side(tb)?, runnoise::side(tc)?))
+}
+
+/// Time per ray: the median over the timing batches on each side, tested
+/// under the between-run noise model ([`runnoise`]) with the run's shift
+/// `drift` estimated over every tested cell of the comparison.
+fn timing(b: &CellData, c: &CellData, drift: Option<runnoise::Drift>) -> Row {
+    let mut r = row(&b.id, "time");
+    let (tb, tc) = match time_batches(b, c) {
+        Ok((tb, tc, note)) => {
+            r.note = note;
+            (tb, tc)
+        }
+        Err(note) => {
+            r.note = note;
+            return r;
+        }
     };
     r.n_base = Some(tb.len() as u64);
     r.n_cand = Some(tc.len() as u64);
@@ -344,7 +379,25 @@ fn timing(b: &CellData, c: &CellData) -> Row {
         );
         return r;
     }
-    tested(&mut r, Test::MannWhitney, mann_whitney(tb, tc));
+    let Some((sb, sc)) = time_sides(b, c) else {
+        r.note = join(&r.note, "a batch time is not positive: not tested");
+        return r;
+    };
+    let o = runnoise::test(sb, sc, drift);
+    r.test = Test::RunNoise;
+    r.p_value = Some(o.result.p);
+    r.effect = Some(o.result.effect);
+    let model = match (drift, o.z_run) {
+        (Some(g), None) if g.cells == 0 => format!("one run: z {:.2}", o.z_cell),
+        (Some(g), Some(zr)) => format!(
+            "run shift ×{:.3} over {} cells (z {zr:.2}); the cell against its run z {:.2}",
+            g.shift.exp(),
+            g.cells,
+            o.z_cell
+        ),
+        _ => format!("z {:.2} against the whole between-run noise", o.z_cell),
+    };
+    r.note = join(&r.note, &model);
     r
 }
 

@@ -17,6 +17,7 @@ pub mod load;
 pub mod metrics;
 pub mod output;
 pub mod proposals;
+pub mod runnoise;
 pub mod verdict;
 
 use load::ResultsDir;
@@ -47,10 +48,10 @@ pub struct Options {
     /// Noise threshold on the relative change |cand − base|/|base|: 0.05
     /// (Google Benchmark compare.py's +5%) by default.
     pub noise: f64,
-    /// The noise threshold for time per ray: 0.20 by default, the size
-    /// of the per-cell time differences between two runs of the same code
-    /// on a loaded shared 2-core machine (docs/compare.md, "The time gate
-    /// on a shared machine"); lower it on a quiet one.
+    /// The noise threshold for time per ray: 0.10 by default, a floor on
+    /// the size of a time change worth reporting; the noise between runs
+    /// is the time test's business ([`runnoise`]; docs/compare.md, "The
+    /// time test: noise between runs").
     pub time_noise: f64,
     /// Smallest change of the relative error metrics (rmse, bias), in
     /// units of the truth, that counts: 1e-6 by default. Deterministic
@@ -71,7 +72,7 @@ impl Default for Options {
         Options {
             alpha: 0.05,
             noise: 0.05,
-            time_noise: 0.20,
+            time_noise: 0.10,
             error_floor: 1e-6,
             time: true,
             across_profiles: false,
@@ -137,6 +138,8 @@ pub enum Test {
     Welch,
     /// Two-sided pooled two-proportion z test.
     TwoProportion,
+    /// Time per ray under the between-run noise model ([`runnoise`]).
+    RunNoise,
     /// Zero variance on both sides: compared exactly.
     Exact,
 }
@@ -149,6 +152,7 @@ impl Test {
             Test::MannWhitney => "mann-whitney",
             Test::Welch => "welch",
             Test::TwoProportion => "two-proportion",
+            Test::RunNoise => "run-noise",
             Test::Exact => "exact",
         }
     }
@@ -284,6 +288,15 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
         .map(|(ci, bi)| (c.cells[ci].id.clone(), b.cells[bi].id.clone()))
         .collect();
     let paired: HashSet<usize> = partner.iter().flatten().copied().collect();
+    // The shift between the two runs common to every cell's time, from
+    // every cell whose time is tested.
+    let time = opts.time.then(|| {
+        let sides: Vec<_> = pairs
+            .iter()
+            .filter_map(|&(bi, ci)| metrics::time_sides(&b.cells[bi], &c.cells[ci]))
+            .collect();
+        runnoise::drift(&sides)
+    });
     // The tests of cells on both sides, in parallel (rank tests on large
     // trial counts are the cost).
     let computed: Vec<Vec<Row>> = {
@@ -295,7 +308,7 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
                 Ok(metrics::cell_rows(
                     &b.with_trials(bi)?,
                     &c.with_trials(ci)?,
-                    opts.time,
+                    time,
                     coverage,
                 ))
             })

@@ -11,7 +11,7 @@
 //! directory whose labels follow the convention (experiments/proposals.toml).
 
 use super::load::{self, ResultsDir};
-use super::{metrics, verdict, CompareError, Options, Row, Verdict};
+use super::{metrics, runnoise, verdict, CompareError, Options, Row, Verdict};
 use crate::report::data::{self, Cell};
 use std::collections::{BTreeMap, HashMap};
 use std::fmt::Write as _;
@@ -108,7 +108,12 @@ pub fn section(dir: &Path, opts: &Options) -> Result<Option<String>, CompareErro
             continue;
         };
         let mut cell_rows =
-            metrics::cell_rows(&d.with_trials(db)?, &d.with_trials(dc)?, opts.time, false);
+            metrics::cell_rows(
+            &d.with_trials(db)?,
+            &d.with_trials(dc)?,
+            opts.time.then(|| Some(runnoise::Drift::same_run())),
+            false,
+        );
         for row in &mut cell_rows {
             row.cell.clone_from(&c.cell);
         }

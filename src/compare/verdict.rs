@@ -13,7 +13,7 @@ use super::{Direction, Options, Row, Test, Verdict};
 pub fn in_family(r: &Row) -> bool {
     matches!(
         r.test,
-        Test::MannWhitney | Test::Welch | Test::TwoProportion
+        Test::MannWhitney | Test::Welch | Test::TwoProportion | Test::RunNoise
     ) && r.p_value.is_some()
 }
 

@@ -793,13 +793,13 @@ pub const COMPARE: &[Column] = &[
         "test",
         Always,
         "",
-        "mann-whitney, welch, two-proportion, exact (zero variance on both sides), or empty when not tested",
+        "mann-whitney, welch, two-proportion, run-noise (time per ray under the between-run noise model), exact (zero variance on both sides), or empty when not tested",
     ),
     col(
         "effect",
         Always,
         "1",
-        "standardised effect, positive when the candidate is larger: rank-biserial correlation (mann-whitney), Cohen's d (welch), Cohen's h (two-proportion); empty for exact",
+        "standardised effect, positive when the candidate is larger: rank-biserial correlation (mann-whitney), Cohen's d (welch), Cohen's h (two-proportion), the z of the cell against its run (run-noise); empty for exact",
     ),
     col(
         "direction",
