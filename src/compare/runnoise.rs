@@ -170,3 +170,144 @@ pub fn test(b: Side, c: Side, drift: Option<Drift>) -> Outcome {
         }
     }
 }
+
+#[cfg(test)]
+mod tests {
+    use super::super::load::CellData;
+    use super::super::{metrics, verdict, Options, Row, Verdict};
+    use super::*;
+    use rand::rngs::Xoshiro256PlusPlus;
+    use rand::SeedableRng;
+    use rand_distr::{Distribution, StandardNormal};
+
+    /// The measured noise of nightly-quick's times on the quiet VM (12
+    /// runs, load average 0.6–2.2): the run's shift has standard
+    /// deviation 0.033, a batch's log time 0.06 about its run's mean, and
+    /// the cells' own run effects are indistinct from 0. So the median of
+    /// 10 batches varies by 0.024 within a run, and by
+    /// √(0.033² + 0.024²) = 0.041 between runs.
+    const SHIFT_SD: f64 = 0.033;
+    const BATCH_SD: f64 = 0.06;
+    const CELLS: usize = 120;
+    const BATCHES: usize = 10;
+
+    fn n(rng: &mut Xoshiro256PlusPlus) -> f64 {
+        StandardNormal.sample(rng)
+    }
+
+    /// One run's cells: 10 batches each, cell i's true time 1 + i/60
+    /// reference units, × `slow(i)`, × the run's shift.
+    fn run(rng: &mut Xoshiro256PlusPlus, slow: impl Fn(usize) -> f64) -> Vec<CellData> {
+        let shift = SHIFT_SD * n(rng);
+        (0..CELLS)
+            .map(|i| {
+                let t = (1.0 + i as f64 / 60.0) * slow(i);
+                let batches: Vec<f64> = (0..BATCHES)
+                    .map(|_| t * (shift + BATCH_SD * n(rng)).exp())
+                    .collect();
+                CellData {
+                    id: format!("s{i}/m1"),
+                    status: "ok".into(),
+                    batch_ref: Some(batches),
+                    ..CellData::default()
+                }
+            })
+            .collect()
+    }
+
+    /// compare's time rows of two runs and their verdicts: the shift from
+    /// every cell, each cell's row, Holm over the time rows alone (a
+    /// smaller family than a real comparison's, so a harder check).
+    fn gate(base: &[CellData], cand: &[CellData]) -> Vec<Row> {
+        let sides: Vec<_> = base
+            .iter()
+            .zip(cand)
+            .filter_map(|(b, c)| metrics::time_sides(b, c))
+            .collect();
+        let g = drift(&sides);
+        let mut rows: Vec<Row> = base
+            .iter()
+            .zip(cand)
+            .flat_map(|(b, c)| metrics::cell_rows(b, c, Some(g), false))
+            .filter(|r| r.metric == "time")
+            .collect();
+        assert_eq!(rows.len(), CELLS);
+        verdict::decide(&mut rows, &Options::default());
+        rows
+    }
+
+    fn regressed(rows: &[Row]) -> bool {
+        rows.iter().any(|r| r.verdict == Verdict::Regressed)
+    }
+
+    /// P(Binomial(n, p) ≥ k).
+    fn upper_tail(n: u64, p: f64, k: u64) -> f64 {
+        let mut pmf = (1.0 - p).powi(n as i32);
+        let mut below = 0.0;
+        for i in 0..k {
+            below += pmf;
+            pmf *= (n - i) as f64 / (i + 1) as f64 * p / (1.0 - p);
+        }
+        1.0 - below
+    }
+
+    /// Synthetic A/A pairs of 120 cells whose noise between runs (a
+    /// shift of the whole run, SD 0.033) is larger than the batches show
+    /// within a run (the median's 0.024), as measured on the quiet VM.
+    /// Fixed seed; 400 pairs. One-sided binomial test at α = 0.01 of H0
+    /// "a pair falsely regresses with probability ≤ 0.05": fails at 32
+    /// or more of 400 (P = 0.0067); its power against a rate of 0.10 is
+    /// 0.93. A rank test on the batches with the former 20% threshold
+    /// falsely flags about one pair in twelve here.
+    ///
+    /// And the injected slowdown: 100 pairs whose candidate has 48 of the
+    /// 120 cells 25% slower (as `--test-spin 1=0.25` slows nightly-quick's
+    /// method-1 cells). One-sided binomial test at α = 0.01 of H0 "the
+    /// detection rate is at least 0.9": fails at 81 or fewer of 100
+    /// (P = 0.0046).
+    #[test]
+    fn a_shift_between_runs_larger_than_the_batches_show_is_not_a_regression() {
+        let mut rng = Xoshiro256PlusPlus::seed_from_u64(15);
+        let aa = 400u64;
+        let mut false_pairs = 0u64;
+        for _ in 0..aa {
+            let b = run(&mut rng, |_| 1.0);
+            let c = run(&mut rng, |_| 1.0);
+            false_pairs += regressed(&gate(&b, &c)) as u64;
+        }
+        let p = upper_tail(aa, 0.05, false_pairs);
+        assert!(
+            p > 0.01,
+            "{false_pairs} of {aa} synthetic A/A pairs regressed (P = {p:.2e})"
+        );
+        let slow = 100u64;
+        let mut detected = 0u64;
+        for _ in 0..slow {
+            let b = run(&mut rng, |_| 1.0);
+            let c = run(&mut rng, |i| if i % 5 < 2 { 1.25 } else { 1.0 });
+            let rows = gate(&b, &c);
+            // Only the slowed cells are flagged.
+            assert!(rows
+                .iter()
+                .enumerate()
+                .all(|(i, r)| r.verdict != Verdict::Regressed || i % 5 < 2));
+            detected += regressed(&rows) as u64;
+        }
+        let p = 1.0 - upper_tail(slow, 0.9, detected + 1);
+        assert!(
+            p > 0.01,
+            "the 25% slowdown was flagged in {detected} of {slow} pairs (P = {p:.2e})"
+        );
+        eprintln!("synthetic: {false_pairs} of {aa} A/A pairs regressed, {detected} of {slow} slowdowns flagged");
+    }
+
+    #[test]
+    fn the_binomial_bounds_are_as_stated() {
+        assert!((upper_tail(400, 0.05, 32) - 0.0067).abs() < 0.0005);
+        assert!(upper_tail(400, 0.05, 31) > 0.01);
+        assert!(upper_tail(400, 0.10, 32) > 0.92);
+        // P(X ≤ 81 | 100, 0.9) = 1 − P(X ≥ 82).
+        assert!((1.0 - upper_tail(100, 0.9, 82) - 0.0046).abs() < 0.0005);
+        assert!(1.0 - upper_tail(100, 0.9, 83) > 0.01);
+    }
+}
