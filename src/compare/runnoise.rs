@@ -177,16 +177,22 @@ mod tests {
     use super::super::{metrics, verdict, Options, Row, Verdict};
     use super::*;
     use rand::rngs::Xoshiro256PlusPlus;
-    use rand::SeedableRng;
+    use rand::{RngExt, SeedableRng};
     use rand_distr::{Distribution, StandardNormal};
 
     /// The measured noise of nightly-quick's times on the quiet VM (12
-    /// runs, load average 0.6–2.2): the run's shift has standard
-    /// deviation 0.033, a batch's log time 0.06 about its run's mean, and
-    /// the cells' own run effects are indistinct from 0. So the median of
-    /// 10 batches varies by 0.024 within a run, and by
-    /// √(0.033² + 0.024²) = 0.041 between runs.
-    const SHIFT_SD: f64 = 0.033;
+    /// runs, load average 0.6–2.2): each run's shift of every cell's log
+    /// time in reference units (the median over cells of the cell's
+    /// deviation from its mean over the runs; standard deviation 0.033,
+    /// one run at −0.083), a batch's log time spread 0.06 about its run's
+    /// mean, and the cells' own run effects indistinct from 0. So the
+    /// median of 10 batches varies by 0.024 within a run, and by
+    /// √(0.033² + 0.024²) = 0.041 between runs. A synthetic run draws its
+    /// shift from the 12 measured ones.
+    const SHIFTS: [f64; 12] = [
+        0.0388, -0.0046, -0.0177, -0.0009, 0.0239, -0.0833, -0.0063, 0.0001, 0.0301, 0.0337,
+        -0.0134, -0.0005,
+    ];
     const BATCH_SD: f64 = 0.06;
     const CELLS: usize = 120;
     const BATCHES: usize = 10;
@@ -198,7 +204,7 @@ mod tests {
     /// One run's cells: 10 batches each, cell i's true time 1 + i/60
     /// reference units, × `slow(i)`, × the run's shift.
     fn run(rng: &mut Xoshiro256PlusPlus, slow: impl Fn(usize) -> f64) -> Vec<CellData> {
-        let shift = SHIFT_SD * n(rng);
+        let shift = SHIFTS[rng.random_range(0..SHIFTS.len())];
         (0..CELLS)
             .map(|i| {
                 let t = (1.0 + i as f64 / 60.0) * slow(i);
@@ -253,7 +259,9 @@ mod tests {
 
     /// Synthetic A/A pairs of 120 cells whose noise between runs (a
     /// shift of the whole run, SD 0.033) is larger than the batches show
-    /// within a run (the median's 0.024), as measured on the quiet VM.
+    /// within a run (the median's 0.024), as measured on the quiet VM
+    /// (two runs may draw the same shift, as two runs of one quiet
+    /// machine may have it).
     /// Fixed seed; 400 pairs. One-sided binomial test at α = 0.01 of H0
     /// "a pair falsely regresses with probability ≤ 0.05": fails at 32
     /// or more of 400 (P = 0.0067); its power against a rate of 0.10 is
