@@ -177,22 +177,16 @@ mod tests {
     use super::super::{metrics, verdict, Options, Row, Verdict};
     use super::*;
     use rand::rngs::Xoshiro256PlusPlus;
-    use rand::{RngExt, SeedableRng};
+    use rand::SeedableRng;
     use rand_distr::{Distribution, StandardNormal};
 
-    /// The measured noise of nightly-quick's times on the quiet VM (12
-    /// runs, load average 0.6–2.2): each run's shift of every cell's log
-    /// time in reference units (the median over cells of the cell's
-    /// deviation from its mean over the runs; standard deviation 0.033,
-    /// one run at −0.083), a batch's log time spread 0.06 about its run's
-    /// mean, and the cells' own run effects indistinct from 0. So the
-    /// median of 10 batches varies by 0.024 within a run, and by
-    /// √(0.033² + 0.024²) = 0.041 between runs. A synthetic run draws its
-    /// shift from the 12 measured ones.
-    const SHIFTS: [f64; 12] = [
-        0.0388, -0.0046, -0.0177, -0.0009, 0.0239, -0.0833, -0.0063, 0.0001, 0.0301, 0.0337,
-        -0.0134, -0.0005,
-    ];
+    /// The noise the model states, as a synthetic run draws it: the
+    /// run's shift of every cell with standard deviation [`RUN_SD`], each
+    /// cell's own run effect [`CELL_RUN_SD`], and the batches' spread of
+    /// a log time within a run as measured on nightly-quick (0.06; the
+    /// median of 10 batches then varies by 0.024 within a run). On the
+    /// quiet VM the shift's SD was 0.033 and the cells' own effects were
+    /// indistinct from 0: the noise here is at least as large.
     const BATCH_SD: f64 = 0.06;
     const CELLS: usize = 120;
     const BATCHES: usize = 10;
@@ -204,10 +198,10 @@ mod tests {
     /// One run's cells: 10 batches each, cell i's true time 1 + i/60
     /// reference units, × `slow(i)`, × the run's shift.
     fn run(rng: &mut Xoshiro256PlusPlus, slow: impl Fn(usize) -> f64) -> Vec<CellData> {
-        let shift = SHIFTS[rng.random_range(0..SHIFTS.len())];
+        let shift = RUN_SD * n(rng);
         (0..CELLS)
             .map(|i| {
-                let t = (1.0 + i as f64 / 60.0) * slow(i);
+                let t = (1.0 + i as f64 / 60.0) * slow(i) * (CELL_RUN_SD * n(rng)).exp();
                 let batches: Vec<f64> = (0..BATCHES)
                     .map(|_| t * (shift + BATCH_SD * n(rng)).exp())
                     .collect();
@@ -258,15 +252,13 @@ mod tests {
     }
 
     /// Synthetic A/A pairs of 120 cells whose noise between runs (a
-    /// shift of the whole run, SD 0.033) is larger than the batches show
-    /// within a run (the median's 0.024), as measured on the quiet VM
-    /// (two runs may draw the same shift, as two runs of one quiet
-    /// machine may have it).
+    /// shift of the whole run, SD 0.035, and each cell's own effect, SD
+    /// 0.02) is larger than the batches show within a run (the median's
+    /// 0.024).
     /// Fixed seed; 400 pairs. One-sided binomial test at α = 0.01 of H0
     /// "a pair falsely regresses with probability ≤ 0.05": fails at 32
     /// or more of 400 (P = 0.0067); its power against a rate of 0.10 is
-    /// 0.93. A rank test on the batches with the former 20% threshold
-    /// falsely flags about one pair in twelve here.
+    /// 0.93.
     ///
     /// And the injected slowdown: 100 pairs whose candidate has 48 of the
     /// 120 cells 25% slower (as `--test-spin 1=0.25` slows nightly-quick's
