@@ -168,8 +168,8 @@ pub struct CompareArgs {
     /// exceeds it.
     #[arg(long, default_value_t = 0.05)]
     pub noise: f64,
-    /// Noise threshold for time per ray (default 0.20: the per-cell spread
-    /// of A/A pairs on a loaded shared machine, docs/compare.md).
+    /// Floor on a time per ray change worth reporting (default 0.10; the
+    /// noise between runs is the time test's, docs/compare.md).
     #[arg(long = "time-noise")]
     pub time_noise: Option<f64>,
     /// Smallest change of relative RMSE or relative bias (in units of the
@@ -332,7 +332,7 @@ pub struct RunArgs {
     /// With --baseline: noise threshold on the relative change (default 0.05).
     #[arg(long, requires = "baseline")]
     pub noise: Option<f64>,
-    /// With --baseline: noise threshold for time per ray (default 0.20).
+    /// With --baseline: floor on a time per ray change (default 0.10).
     #[arg(long = "time-noise", requires = "baseline")]
     pub time_noise: Option<f64>,
     /// With --baseline: smallest change of the relative error metrics that
