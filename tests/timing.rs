@@ -408,7 +408,7 @@ fn load() -> String {
 ///   (P(X ≤ 15 | 20, 0.9) = 0.043); power 0.76 against a rate of 0.7.
 ///
 /// Timing is real, so the counts vary from one execution to the next;
-/// the load average is printed beside them. About 17 minutes on the
+/// the load average is printed beside them. 13 to 17 minutes on the
 /// loaded 2-core VM: `cargo test --release --test timing -- --ignored
 /// --nocapture`.
 #[test]
@@ -449,14 +449,19 @@ fn nightly_quick_aa_pairs_stay_quiet_and_an_injected_slowdown_is_flagged() {
         eprintln!("slowdown pair {i}: exit {c}, {n} rows regressed, load {l}");
         detected += (c == 1) as u64;
     }
+    // P(X ≥ k | aa, 0.05): 1 for k = 0.
+    let p_aa = if false_pairs == 0 {
+        1.0
+    } else {
+        1.0 - binomial_cdf(aa, 0.05, false_pairs - 1)
+    };
     eprintln!(
-        "A/A: {false_pairs} of {aa} pairs falsely regressed (P(X ≥ k | {aa}, 0.05) = {:.3}); \
+        "A/A: {false_pairs} of {aa} pairs falsely regressed (P(X ≥ k | {aa}, 0.05) = {p_aa:.3}); \
          slowdown +25% on method 1: {detected} of {slow} flagged (P(X ≤ k | {slow}, 0.9) = {:.3})",
-        1.0 - binomial_cdf(aa, 0.05, false_pairs.saturating_sub(1)),
         binomial_cdf(slow, 0.9, detected)
     );
     assert!(
-        1.0 - binomial_cdf(aa, 0.05, false_pairs.saturating_sub(1)) > 0.05 || false_pairs == 0,
+        p_aa > 0.05,
         "{false_pairs} of {aa} A/A pairs falsely regressed: the rate exceeds 0.05 at α = 0.05"
     );
     assert!(

@@ -148,6 +148,14 @@ impl ResultsDir {
         };
         let mut f = std::fs::File::open(&path).map_err(io)?;
         let (samples, sq) = self.trial_cols;
+        // The cell's trials (summary.csv's count, and never more than its
+        // rows could hold: a row has more than 8 bytes), not a doubling
+        // vector's slack.
+        let bytes: u64 = self.cells[k].trial_ranges.iter().map(|r| r.1 - r.0).sum();
+        let rows = d.trials.min(bytes / 8) as usize;
+        d.samples.reserve_exact(rows);
+        d.pooled_sq_err
+            .reserve_exact(rows.saturating_sub(d.nonfinite as usize));
         let mut rec = csv::StringRecord::new();
         for &(start, end) in &self.cells[k].trial_ranges {
             f.seek(SeekFrom::Start(start)).map_err(io)?;

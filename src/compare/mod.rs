@@ -297,23 +297,16 @@ pub fn compare(base: &Path, cand: &Path, opts: &Options) -> Result<Comparison, C
             .collect();
         runnoise::drift(&sides)
     });
-    // The tests of cells on both sides, in parallel (rank tests on large
-    // trial counts are the cost).
-    let computed: Vec<Vec<Row>> = {
-        use rayon::prelude::*;
-        // One pair of cells' trials in memory per worker at a time.
-        pairs
-            .par_iter()
-            .map(|&(bi, ci)| {
-                Ok(metrics::cell_rows(
-                    &b.with_trials(bi)?,
-                    &c.with_trials(ci)?,
-                    time,
-                    coverage,
-                ))
-            })
-            .collect::<Result<_, CompareError>>()?
-    };
+    // The tests of cells on both sides, one pair of cells' trials in
+    // memory at a time (the two sides read in parallel), so that memory
+    // holds the cells and one cell's trials, not one per worker.
+    let computed: Vec<Vec<Row>> = pairs
+        .iter()
+        .map(|&(bi, ci)| {
+            let (tb, tc) = rayon::join(|| b.with_trials(bi), || c.with_trials(ci));
+            Ok(metrics::cell_rows(&tb?, &tc?, time, coverage))
+        })
+        .collect::<Result<_, CompareError>>()?;
     let mut computed = computed.into_iter();
     for (ci, cc) in c.cells.iter().enumerate() {
         if per_cell[ci].is_empty() {

@@ -107,8 +107,7 @@ pub fn section(dir: &Path, opts: &Options) -> Result<Option<String>, CompareErro
         let (Some(&db), Some(&dc)) = (d.index.get(&r.cells[bi].cell), d.index.get(&c.cell)) else {
             continue;
         };
-        let mut cell_rows =
-            metrics::cell_rows(
+        let mut cell_rows = metrics::cell_rows(
             &d.with_trials(db)?,
             &d.with_trials(dc)?,
             opts.time.then(|| Some(runnoise::Drift::same_run())),
