@@ -1314,6 +1314,137 @@ mod tests {
         }
     }
 
+    /// The model of `run`'s scene, for the tests that look inside one pass.
+    fn model(sigma: [f64; 3], density: Option<&str>) -> Model {
+        let media = match density {
+            Some(d) => format!("[[media.density]]\n{d}"),
+            None => String::new(),
+        };
+        let text = format!(
+            r#"
+            [ray]
+            origin = [0, 0, -5]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, -1]
+            max = [2, 2, 1.5]
+            [[media]]
+            absorption = [{}, {}, {}]
+            emission = 1
+            {media}
+            "#,
+            sigma[0], sigma[1], sigma[2]
+        );
+        let scene = crate::scene::format::parse_scene("<test>", &text, "t").unwrap();
+        Model::new(&scene, &Physics::default()).unwrap()
+    }
+
+    #[test]
+    fn a_constant_pieces_error_bounds_its_rounding_at_any_length() {
+        // A constant medium's optical depth over [0, w] is one product
+        // σ·w, rounded once; its exact residual is fma(σ, w, −σ·w). The
+        // reported error must cover that residual (an honest bound) and
+        // stay a small multiple of ε relative to τ whatever w is (a useful
+        // one). Lengths far from 1 tell a bound that scales with w from
+        // one that does not. (SIGMA's powers of two would round exactly.)
+        let sigma = [0.3, 0.7, 1.9];
+        let m = model(sigma, None);
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let mut seen = 0;
+        for w in [1.0e-3 * 1.1, 0.7, 1234.567, 3.0e5 + 0.1] {
+            let (t, e) = q.optical_depth(o, d, 0.0, w, 1e-12);
+            for c in 0..3 {
+                let s = sigma[c]; // no density: σ_t = absorption
+                assert_eq!(t[c], s * w, "w {w} channel {c}");
+                let residual = s.mul_add(w, -(s * w)).abs();
+                assert!(
+                    e[c] >= residual,
+                    "w {w} channel {c}: error {:e} below the rounding {residual:e}",
+                    e[c]
+                );
+                assert!(
+                    e[c] <= 4.0 * f64::EPSILON * t[c],
+                    "w {w} channel {c}: error {:e} of τ {:e}",
+                    e[c],
+                    t[c]
+                );
+                if residual > 0.0 {
+                    seen += 1;
+                }
+            }
+        }
+        assert!(seen >= 6, "only {seen} products had a rounding residual");
+    }
+
+    #[test]
+    fn the_optical_depth_error_grows_along_the_ray_without_jumps() {
+        // τ(x) accumulates leaf by leaf, so its error bound can only grow
+        // along the ray: it is continuous where one leaf meets the next,
+        // never falls, and the range's total carries the largest. A
+        // piecewise linear density (spherical scaled by 4: ρ = 1 − |z|/4 on
+        // the ray, a kink at z = 0) leaves almost no truncation, so the
+        // rounding part, which grows with the distance into a leaf, is what
+        // these comparisons see.
+        let m = model(
+            SIGMA,
+            Some(
+                r#"pattern = "spherical"
+            transform = [{ scale = 4 }]"#,
+            ),
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let pts = q.partition(0.0, m.depth);
+        let lv = q.tau_leaves(&pts, [0.0; 3]);
+        assert!(lv.cheb.len() >= 2, "{} leaves", lv.cheb.len());
+        let (_, total) = lv.total();
+        let mut prev = [0.0f64; 3];
+        let mut joins = 0;
+        for (i, ch) in lv.cheb.iter().enumerate() {
+            for k in 0..=16 {
+                let x = ch.a + (ch.b - ch.a) * k as f64 / 16.0;
+                let x = if k == 16 { ch.b.next_down() } else { x };
+                let (_, e) = lv.tau(x);
+                for c in 0..3 {
+                    assert!(
+                        e[c] >= prev[c] * (1.0 - 1e-12),
+                        "leaf {i} x {x}: error {:e} fell from {:e}",
+                        e[c],
+                        prev[c]
+                    );
+                    assert!(
+                        e[c] <= total[c] * (1.0 + 1e-12),
+                        "leaf {i} x {x}: above the total"
+                    );
+                    prev[c] = e[c];
+                }
+            }
+            // Just below the leaf's end, the error is the next leaf's
+            // starting error (or the total's, at the last leaf).
+            let next = if i + 1 < lv.cheb.len() {
+                lv.cum_err[i + 1]
+            } else {
+                total
+            };
+            let (_, end) = lv.tau(ch.b.next_down());
+            for c in 0..3 {
+                assert!(
+                    (end[c] - next[c]).abs() <= 1e-9 * next[c],
+                    "leaf {i} channel {c}: {:e} at its end, {:e} after",
+                    end[c],
+                    next[c]
+                );
+                assert!(
+                    ch.rounding[c] > 1e-6 * ch.error[c],
+                    "leaf {i}: no rounding part to see"
+                );
+            }
+            joins += 1;
+        }
+        assert!(joins >= 2);
+    }
+
     #[test]
     fn a_density_with_kinks_is_integrated_within_its_bound() {
         // POV-Ray's spherical pattern, centred at z = 0.1: ρ = 1 − |z − 0.1|
