@@ -80,7 +80,7 @@ tests_of() {
         sampling) echo --lib --test method1 --test method2 --test method3 --test chi2 \
             --test replay --test intervals --test strength_sampling --test radiance --test validation ;;
         transmittance) echo --lib --test transmittance --test transmittance_edges --test transmittance_scenes \
-            --test strength_transmittance ;;
+            --test strength_transmittance --test povray_shadow ;;
         stats) echo --lib --test strength_stats ;;
         coverage) echo --lib --test coverage --test strength_coverage ;;
         hypothesis) echo --lib --test strength_hypothesis ;;
