@@ -191,3 +191,85 @@ fn bare_work_records_method_3_sub_intervals_only() {
     }
     assert_eq!(checked, 48);
 }
+
+/// `Plan::base_samples` is the view-ray samples an estimate takes before
+/// any adaptive step, and the sample budget refuses a plan whose minimum
+/// passes alone exceed it. On grad (no lights, so `intervals` is the
+/// interval count) with 4 intervals: methods 1 and 2 take the minimum
+/// `samples` per interval; method 3 takes 2K + 1, with K = ⌈min/2⌉ from
+/// 3.7 on and min div 2 + 1 in 3.6.1. Where nothing adapts (method 2,
+/// method 3 at aa_level 1) an estimate takes exactly that many. The
+/// budget check and `max_samples_per_ray` rest on this count; only the
+/// P6 proposal test saw it before, outside the sampling selection.
+#[test]
+fn base_samples_counts_the_minimum_passes_and_bounds_the_budget() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded};
+    let scene = mediabench::scene::catalogue::get("grad").unwrap().unwrap();
+    let cases: [(ProfileId, &[(&str, &str)], u64, bool); 5] = [
+        (
+            ProfileId::Pov38,
+            &[("method", "1"), ("samples", "3,9")],
+            3,
+            false,
+        ),
+        (
+            ProfileId::Pov38,
+            &[("method", "2"), ("samples", "6")],
+            6,
+            true,
+        ),
+        (
+            ProfileId::Pov38,
+            &[("method", "3"), ("samples", "4"), ("aa_level", "1")],
+            5,
+            true,
+        ),
+        (
+            ProfileId::Pov370,
+            &[("method", "3"), ("samples", "5"), ("aa_level", "1")],
+            7,
+            true,
+        ),
+        (
+            ProfileId::Pov361,
+            &[("method", "3"), ("samples", "4"), ("aa_level", "1")],
+            7,
+            true,
+        ),
+    ];
+    for (profile, sets, per, fixed) in cases {
+        let mut cfg = MethodConfig::new(profile);
+        cfg.pov_version = "3.7".parse().unwrap();
+        cfg.settings.set("intervals", "4").unwrap();
+        for (k, v) in sets {
+            cfg.settings.set(k, v).unwrap();
+        }
+        let what = format!("{profile:?} {sets:?}");
+        let plan = Plan::new(&scene, &cfg).unwrap();
+        assert_eq!(plan.intervals().len(), 4, "{what}");
+        let base = plan.base_samples();
+        assert_eq!(base, 4 * per, "{what}");
+        if fixed {
+            for seed in 0..4 {
+                let e = plan.estimate_once(Seeded::new(seed)).0;
+                assert_eq!(e.counters.samples, base, "{what} seed {seed}");
+            }
+        }
+        let err = Plan::new(&scene, &cfg)
+            .unwrap()
+            .with_sample_budget(base - 1)
+            .err()
+            .unwrap_or_else(|| panic!("{what}: a budget of {} was taken", base - 1));
+        assert!(
+            err.contains(&format!("take {base} samples")),
+            "{what}: {err}"
+        );
+        assert!(
+            Plan::new(&scene, &cfg)
+                .unwrap()
+                .with_sample_budget(base)
+                .is_ok(),
+            "{what}"
+        );
+    }
+}
