@@ -1468,4 +1468,51 @@ mod tests {
         ));
         check_honest(&r, w * (2.0 * std::f64::consts::PI).sqrt(), "gaussian");
     }
+
+    #[test]
+    fn a_missed_peaks_hidden_bound_covers_it_and_no_more_than_the_trivial_bound() {
+        // A Gaussian of width 1e-6 at z = 0.381966 lies between the
+        // Chebyshev points of the element t ∈ [1.05, 1.85] (z ∈ [0.05,
+        // 0.85]; the model's ray starts where it enters the box), so
+        // the samples see nothing and the hidden bound is the element's
+        // error. It must cover the true error (the missed ∫σ_t, whose
+        // whole mass 1e-6·√(2π)·σ lies inside the element) and stay within
+        // the trivial bound (σ_hi − σ_lo)·(b − a) that σ_t's bounds give
+        // whatever the samples: a bound any larger is one the quadrature
+        // could have had for free.
+        let w = 1e-6;
+        let m = model(
+            SIGMA,
+            Some(&format!(
+                r#"pattern = "gaussian"
+            width = {w}
+            transform = [{{ translate = [0, 0, 0.3819660112501051] }}]"#
+            )),
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let (a, b) = (1.05, 1.85);
+        let ch = Cheb::fit(a, b, |t| m.sigma_t(o + d * t));
+        let hidden = q.flat_tau_bound(o, d, &ch);
+        let (sl, sh) = m.sigma_t_bounds(o, d, a, b);
+        for c in 0..3 {
+            let missed = SIGMA[c] * w * (2.0 * std::f64::consts::PI).sqrt();
+            let err = (ch.total[c] - missed).abs();
+            assert!(
+                ch.total[c] < 1e-3 * missed,
+                "channel {c}: the samples saw the peak"
+            );
+            assert!(
+                hidden[c] >= err,
+                "channel {c}: hidden {:e} below the error {err:e}",
+                hidden[c]
+            );
+            let trivial = (sh[c] - sl[c]) * (b - a);
+            assert!(
+                hidden[c] <= trivial * (1.0 + 1e-12),
+                "channel {c}: hidden {:e} above the trivial bound {trivial:e}",
+                hidden[c]
+            );
+        }
+    }
 }
