@@ -1515,4 +1515,59 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn the_optical_depth_bound_covers_coordinate_rounding_far_from_the_origin() {
+        // An exponential (height 1) around z = Z, crossed along z from
+        // Z − 1 to Z + 1.5: far from the origin each lookup's point o + d·t
+        // is rounded to ulp(Z), an error the rule's |K − G| estimate does
+        // not see, so the bound's coordinate-noise term must. The truth is
+        // exact for the parsed (f64) box: e^{Z − zmin} − e^{Z − zmax}, the
+        // differences exact by Sterbenz. At Z ≈ 7.7e9 (the sky scene's
+        // ray reaches 2e10) the rounding costs about 1e-8 of τ.
+        let mut worst = 0.0f64;
+        for z in [765432.1f64, 76543210.7, 7654321098.1] {
+            let (zmin, zmax) = (z - 1.0, z + 1.5);
+            let text = format!(
+                r#"
+            [ray]
+            origin = [0, 0, {:?}]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, {zmin:?}]
+            max = [2, 2, {zmax:?}]
+            [[media]]
+            absorption = [{}, {}, {}]
+            [[media.density]]
+            pattern = "exponential"
+            axis = [0, 0, 1]
+            height = 1
+            transform = [{{ translate = [0, 0, {z:?}] }}]
+            "#,
+                z - 5.0,
+                SIGMA[0],
+                SIGMA[1],
+                SIGMA[2]
+            );
+            let scene = crate::scene::format::parse_scene("<test>", &text, "t").unwrap();
+            let m = Model::new(&scene, &Physics::default()).unwrap();
+            let q = Quadrature::new(&m, Settings::default());
+            let (o, d) = (m.ray.origin, m.ray.direction);
+            let (t, e) = q.optical_depth(o, d, 0.0, m.depth, 1e-12);
+            let integral = (-(zmin - z)).exp() - (-(zmax - z)).exp();
+            for c in 0..3 {
+                let exact = SIGMA[c] * integral;
+                let err = (t[c] - exact).abs();
+                assert!(
+                    err <= e[c],
+                    "Z {z} channel {c}: τ {:e} vs {exact:e}: error {err:e} above its bound {:e}",
+                    t[c],
+                    e[c]
+                );
+                worst = worst.max(err / exact);
+            }
+        }
+        assert!(worst > 1e-9, "the rounding was not visible: {worst:e}");
+    }
 }
