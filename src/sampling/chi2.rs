@@ -721,13 +721,19 @@ mod exact {
     /// method. Used only deep in the upper tail (t > a + 1), where it
     /// converges in a few terms.
     pub(super) fn q_fraction(a: f64, t: f64) -> f64 {
+        q_fraction_counted(a, t).0
+    }
+
+    /// [`q_fraction`] and the number of terms it took.
+    fn q_fraction_counted(a: f64, t: f64) -> (f64, u32) {
         const TINY: f64 = 1e-300;
+        let mut terms = 1000;
         let mut b = t + 1.0 - a;
         let mut c = 1.0 / TINY;
         let mut d = 1.0 / b;
         let mut frac = d;
-        for n in 1..1000 {
-            let n = f64::from(n);
+        for k in 1..1000 {
+            let n = f64::from(k);
             let an = -n * (n - a);
             b += 2.0;
             d = an * d + b;
@@ -742,10 +748,11 @@ mod exact {
             let delta = d * c;
             frac *= delta;
             if (delta - 1.0).abs() < 1e-16 {
+                terms = k;
                 break;
             }
         }
-        frac
+        (frac, terms)
     }
 
     #[cfg(test)]
@@ -766,6 +773,22 @@ mod exact {
                 }
             }
             assert!(worst <= 12, "{worst} steps");
+        }
+
+        /// Deep in the upper tail (t > a + 1, where it is used) the
+        /// continued fraction stops within a few dozen terms: its stop test
+        /// is what keeps it from running all 1000.
+        #[test]
+        fn continued_fraction_stops_once_converged() {
+            let mut checked = 0;
+            for a in [0.5, 1.5, 4.0, 10.0, 20.0, 50.0] {
+                for t in [a + 1.5, 2.0 * a + 2.0, 10.0 * a + 30.0, 1e4] {
+                    let (_, terms) = q_fraction_counted(a, t);
+                    assert!(terms <= 60, "a = {a}, t = {t}: {terms} terms");
+                    checked += 1;
+                }
+            }
+            assert_eq!(checked, 24);
         }
 
         /// The log-space continued fraction agrees with statrs where both
