@@ -5,14 +5,15 @@
 //! the ratios from interleaved measurements (docs/performance.md).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mediabench::bench::{
-    bare_transmittance_at, transmittance_positions, transmittance_work, TWork,
-};
+use mediabench::bench::{bare_transmittance_at, record, TWork, BENCH_SEED};
 use mediabench::canonical::Profile;
 use mediabench::sampling::Seeded;
 use mediabench::transmittance::{Budget, Piece, Problem, REGISTRY};
 use std::hint::black_box;
 use std::time::Duration;
+
+/// Estimates per recorded run.
+const RUN: usize = 1024;
 
 const CELLS: &[(Profile, f64, f64)] = &[
     (Profile::Const, 0.5, 0.065),
@@ -40,29 +41,29 @@ fn estimators(c: &mut Criterion) {
         let cell = format!("{profile}-{t}-{r}");
         for e in REGISTRY {
             let est = (e.make)();
-            let mut seed = 0u64;
+            // Successive estimates from one stream, restarted every
+            // RUN estimates, as `mediabench bench` times them.
+            let mut u = Seeded::new(BENCH_SEED);
+            let mut k = 0;
             g.bench_function(BenchmarkId::new(&cell, e.name), |b| {
                 b.iter(|| {
-                    seed = (seed + 1) & 1023;
-                    black_box(est.estimate(&p, &mut Seeded::new(seed), Budget::default()))
+                    if k == RUN {
+                        (u, k) = (Seeded::new(BENCH_SEED), 0);
+                    }
+                    k += 1;
+                    black_box(est.estimate(&p, &mut u, Budget::default()))
                 })
             });
-            let works: Vec<TWork> = (0..1024)
-                .map(|s| transmittance_work(est.as_ref(), &p, s))
-                .collect();
-            let at: Vec<Vec<f64>> = (0..1024)
-                .map(|s| transmittance_positions(est.as_ref(), &p, s))
-                .collect();
-            let mut seed = 0u64;
+            let (works, at): (Vec<TWork>, Vec<Vec<f64>>) = record(est.as_ref(), &p, BENCH_SEED, RUN);
+            let mut u = Seeded::new(BENCH_SEED);
+            let mut k = 0;
             g.bench_function(BenchmarkId::new(format!("{cell}-bare"), e.name), |b| {
                 b.iter(|| {
-                    seed = (seed + 1) & 1023;
-                    black_box(bare_transmittance_at(
-                        &p,
-                        &mut Seeded::new(seed),
-                        &works[seed as usize],
-                        &at[seed as usize],
-                    ))
+                    if k == RUN {
+                        (u, k) = (Seeded::new(BENCH_SEED), 0);
+                    }
+                    k += 1;
+                    black_box(bare_transmittance_at(&p, &mut u, &works[k - 1], &at[k - 1]))
                 })
             });
         }

@@ -5,6 +5,13 @@
 //! Estimates and bare loops are timed in alternating blocks over the same
 //! seeds, so that machine load affects both alike; the ratio is the median
 //! over blocks of (estimate time)/(bare time).
+//!
+//! The transmittance estimators ([`transmittance_overheads`]) are measured
+//! all in one rotation: every round times every (cell, estimator) pair in
+//! turn, estimate and bare loop in the order E B W W B E, so that each
+//! pair's rounds are spread over the whole run and see the same mix of
+//! machine load as every other pair's, and a linear drift within a slot
+//! cancels.
 
 use crate::sampling::{BareWork, Plan, Seeded, Workspace};
 use std::time::Instant;
@@ -20,11 +27,6 @@ pub struct Overhead {
     pub ratio: f64,
     /// Mean view-ray samples per ray.
     pub samples: f64,
-    /// Transmittance rows only: the median ns of the previous bare loop,
-    /// whose lookups walk [a, b) in order instead of visiting the
-    /// estimate's own positions, and the median ratio against it (shown
-    /// beside the target's ratio, docs/performance.md).
-    pub walk: Option<(f64, f64)>,
 }
 
 fn median(mut v: Vec<f64>) -> f64 {
@@ -75,7 +77,6 @@ pub fn overhead(plan: &Plan, blocks: usize, per_block: usize) -> Overhead {
         bare_ns: median(b),
         ratio: median(r),
         samples,
-        walk: None,
     }
 }
 
@@ -144,8 +145,8 @@ pub fn bare_transmittance(
 }
 
 /// The bare work of one transmittance estimate with its lookups at the
-/// estimate's own positions `at` (recorded by [`transmittance_positions`]),
-/// in the estimate's order: the same σ_t evaluations, not only as many.
+/// estimate's own positions `at` (recorded by [`record`]), in the
+/// estimate's order: the same σ_t evaluations, not only as many.
 /// The order matters: a σ_t's own branches (a libm cos or exp picks its
 /// path by the argument's range) are predicted along a sorted walk and
 /// mispredicted at the power series' independent uniform points, so a
@@ -184,33 +185,18 @@ pub fn bare_transmittance_at(
     acc
 }
 
-/// The work of `est`'s estimate on `p` from stream `seed`.
-pub fn transmittance_work(
+/// The work and the lookup positions of `n` successive estimates of `est`
+/// on `p`, all drawing from one stream seeded with `seed` (as the
+/// canonical study's estimates of a cell do): estimate k's draws, lookups,
+/// logarithms and exponentials, and the points at which it evaluated σ_t,
+/// in its order. A bare loop that takes `works[k].draws` uniforms for
+/// estimate k stays in step with the stream.
+pub fn record(
     est: &dyn crate::transmittance::Estimator,
     p: &crate::transmittance::Problem,
     seed: u64,
-) -> TWork {
-    let mut inner = Seeded::new(seed);
-    let mut c = Counting {
-        inner: &mut inner,
-        draws: 0,
-    };
-    let e = est.estimate(p, &mut c, crate::transmittance::Budget::default());
-    TWork {
-        draws: c.draws,
-        lookups: e.lookups,
-        lns: e.lns,
-        exps: e.exps,
-    }
-}
-
-/// The positions of the lookups of `est`'s estimate on `p` from stream
-/// `seed`, in the order it made them.
-pub fn transmittance_positions(
-    est: &dyn crate::transmittance::Estimator,
-    p: &crate::transmittance::Problem,
-    seed: u64,
-) -> Vec<f64> {
+    n: usize,
+) -> (Vec<TWork>, Vec<Vec<f64>>) {
     let seen = std::cell::RefCell::new(Vec::new());
     let sigma = p.sigma;
     let recording = |t: f64| {
@@ -221,67 +207,145 @@ pub fn transmittance_positions(
         sigma: &recording,
         ..*p
     };
-    est.estimate(
-        &q,
-        &mut Seeded::new(seed),
-        crate::transmittance::Budget::default(),
-    );
-    seen.into_inner()
+    let mut inner = Seeded::new(seed);
+    let mut works = Vec::with_capacity(n);
+    let mut at = Vec::with_capacity(n);
+    for _ in 0..n {
+        let mut c = Counting {
+            inner: &mut inner,
+            draws: 0,
+        };
+        let e = est.estimate(&q, &mut c, crate::transmittance::Budget::default());
+        works.push(TWork {
+            draws: c.draws,
+            lookups: e.lookups,
+            lns: e.lns,
+            exps: e.exps,
+        });
+        at.push(std::mem::take(&mut *seen.borrow_mut()));
+    }
+    (works, at)
 }
 
-/// Measures the transmittance estimator `est` on `p` over `blocks`
-/// blocks of `per_block` estimates against [`bare_transmittance_at`]
-/// doing each estimate's own lookups (at its own positions), draws,
-/// logarithms and exponentials (recorded once per seed), timed in
-/// alternating blocks; the ratio against the walk in order
-/// ([`bare_transmittance`]) is measured in the same rotation and kept in
-/// `walk`. `samples` is the mean lookups per estimate.
-pub fn transmittance_overhead(
-    est: &dyn crate::transmittance::Estimator,
-    p: &crate::transmittance::Problem,
-    blocks: usize,
+/// The stream seed of the benchmark's blocks.
+pub const BENCH_SEED: u64 = 1;
+
+/// One transmittance overhead measurement ([`transmittance_overheads`]).
+#[derive(Clone, Debug, PartialEq)]
+pub struct TOverhead {
+    /// Mean lookups per estimate.
+    pub lookups: f64,
+    /// Median ns per estimate of the estimates.
+    pub est_ns: f64,
+    /// Median ns per estimate of [`bare_transmittance_at`].
+    pub bare_ns: f64,
+    /// Median over rounds of (estimate time)/(bare time): the target's
+    /// basis.
+    pub ratio: f64,
+    /// The first and third quartiles of the per-round ratios: how far the
+    /// machine moved the figure during the run.
+    pub quartiles: (f64, f64),
+    /// Median ns per estimate of the walk in order ([`bare_transmittance`]),
+    /// and the median ratio against it.
+    pub walk_ns: f64,
+    pub walk_ratio: f64,
+}
+
+fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
+    v.sort_by(f64::total_cmp);
+    let x = q * (v.len() - 1) as f64;
+    let (i, f) = (x as usize, x.fract());
+    if i + 1 < v.len() {
+        v[i] + f * (v[i + 1] - v[i])
+    } else {
+        v[i]
+    }
+}
+
+/// Measures each (estimator, problem) pair of `cases` over `rounds`
+/// rounds. Each estimate block is `per_block` successive estimates from
+/// one stream ([`BENCH_SEED`]); its bare blocks repeat each estimate's
+/// recorded work ([`record`]) from the same stream, at the estimate's own
+/// positions ([`bare_transmittance_at`], the target's basis) and as the
+/// walk in order ([`bare_transmittance`]). A round visits every pair in
+/// turn (in reverse order on odd rounds) and times, per pair, the blocks
+/// E B W W B E; the round's ratio is (E + E)/(B + B), and the figures are
+/// medians over rounds. Spreading each pair's rounds over the whole run
+/// gives every pair the same mix of machine load, instead of the few
+/// milliseconds in which one pair's blocks would otherwise all fall.
+pub fn transmittance_overheads(
+    cases: &[(
+        &dyn crate::transmittance::Estimator,
+        &crate::transmittance::Problem,
+    )],
+    rounds: usize,
     per_block: usize,
-) -> Overhead {
+) -> Vec<TOverhead> {
     use crate::transmittance::Budget;
     let budget = Budget::default();
-    let works: Vec<TWork> = (0..per_block as u64)
-        .map(|s| transmittance_work(est, p, s))
+    let recorded: Vec<(Vec<TWork>, Vec<Vec<f64>>)> = cases
+        .iter()
+        .map(|&(est, p)| record(est, p, BENCH_SEED, per_block))
         .collect();
-    let at: Vec<Vec<f64>> = (0..per_block as u64)
-        .map(|s| transmittance_positions(est, p, s))
-        .collect();
-    let samples = works.iter().map(|w| w.lookups as f64).sum::<f64>() / per_block.max(1) as f64;
-    let (mut m, mut b, mut r) = (Vec::new(), Vec::new(), Vec::new());
-    let (mut bw, mut rw) = (Vec::new(), Vec::new());
+    let n = per_block.max(1) as f64;
+    let k = cases.len();
+    // Per pair and round: the E, B and W times (ns per estimate, each the
+    // mean of the round's two blocks).
+    let mut times = vec![Vec::with_capacity(rounds); k];
     let mut sink = 0.0;
-    for _ in 0..blocks {
-        let t = Instant::now();
-        for s in 0..per_block as u64 {
-            sink += est.estimate(p, &mut Seeded::new(s), budget).value;
+    for round in 0..rounds {
+        for j in 0..k {
+            let c = if round % 2 == 0 { j } else { k - 1 - j };
+            let (est, p) = cases[c];
+            let (works, at) = &recorded[c];
+            let time_e = |sink: &mut f64| {
+                let mut u = Seeded::new(BENCH_SEED);
+                let t = Instant::now();
+                for _ in 0..per_block {
+                    *sink += est.estimate(p, &mut u, budget).value;
+                }
+                t.elapsed().as_nanos() as f64 / n
+            };
+            let time_b = |sink: &mut f64| {
+                let mut u = Seeded::new(BENCH_SEED);
+                let t = Instant::now();
+                for (w, a) in works.iter().zip(at) {
+                    *sink += bare_transmittance_at(p, &mut u, w, a);
+                }
+                t.elapsed().as_nanos() as f64 / n
+            };
+            let time_w = |sink: &mut f64| {
+                let mut u = Seeded::new(BENCH_SEED);
+                let t = Instant::now();
+                for w in works {
+                    *sink += bare_transmittance(p, &mut u, w);
+                }
+                t.elapsed().as_nanos() as f64 / n
+            };
+            let e1 = time_e(&mut sink);
+            let b1 = time_b(&mut sink);
+            let w1 = time_w(&mut sink);
+            let w2 = time_w(&mut sink);
+            let b2 = time_b(&mut sink);
+            let e2 = time_e(&mut sink);
+            times[c].push((0.5 * (e1 + e2), 0.5 * (b1 + b2), 0.5 * (w1 + w2)));
         }
-        let tm = t.elapsed().as_nanos() as f64 / per_block as f64;
-        let t = Instant::now();
-        for (s, w) in works.iter().enumerate() {
-            sink += bare_transmittance_at(p, &mut Seeded::new(s as u64), w, &at[s]);
-        }
-        let tb = t.elapsed().as_nanos() as f64 / per_block as f64;
-        let t = Instant::now();
-        for (s, w) in works.iter().enumerate() {
-            sink += bare_transmittance(p, &mut Seeded::new(s as u64), w);
-        }
-        let tw = t.elapsed().as_nanos() as f64 / per_block as f64;
-        m.push(tm);
-        b.push(tb);
-        r.push(tm / tb);
-        bw.push(tw);
-        rw.push(tm / tw);
     }
     std::hint::black_box(sink);
-    Overhead {
-        method_ns: median(m),
-        bare_ns: median(b),
-        ratio: median(r),
-        samples,
-        walk: Some((median(bw), median(rw))),
-    }
+    times
+        .iter()
+        .zip(&recorded)
+        .map(|(t, (works, _))| {
+            let ratios: Vec<f64> = t.iter().map(|&(e, b, _)| e / b).collect();
+            TOverhead {
+                lookups: works.iter().map(|w| w.lookups as f64).sum::<f64>() / n,
+                est_ns: median(t.iter().map(|x| x.0).collect()),
+                bare_ns: median(t.iter().map(|x| x.1).collect()),
+                ratio: median(ratios.clone()),
+                quartiles: (quantile(ratios.clone(), 0.25), quantile(ratios, 0.75)),
+                walk_ns: median(t.iter().map(|x| x.2).collect()),
+                walk_ratio: median(t.iter().map(|&(e, _, w)| e / w).collect()),
+            }
+        })
+        .collect()
 }

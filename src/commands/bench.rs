@@ -2,7 +2,7 @@
 //! cost of its density and source evaluations (docs/performance.md).
 
 use anyhow::Result;
-use mediabench::bench::{overhead, transmittance_overhead as overhead_t};
+use mediabench::bench::{overhead, transmittance_overheads as overheads_t};
 use mediabench::sampling::{MethodConfig, Plan, ProfileId};
 use mediabench::scene::catalogue;
 
@@ -100,54 +100,78 @@ const CELLS: &[(&str, f64, f64)] = &[
 
 /// Each transmittance estimator's time per estimate against the bare loop
 /// of its own lookups (at its own positions), draws, logarithms and
-/// exponentials (target 1.15), and, in the last two columns, against the
-/// bare loop that walks the segment in order (docs/performance.md).
-fn transmittance(blocks: usize, per_block: usize) {
+/// exponentials (target 1.15), with the quartiles of the per-round ratios,
+/// and, in the last two columns, against the bare loop that walks the
+/// segment in order (docs/performance.md). Every cell and estimator is
+/// measured in one rotation of `rounds` rounds
+/// (`bench::transmittance_overheads`).
+fn transmittance(rounds: usize, per_block: usize) {
     use mediabench::canonical::Profile;
-    use mediabench::transmittance::{Piece, Problem, REGISTRY};
+    use mediabench::transmittance::{Estimator, Piece, Problem, REGISTRY};
+    let setups: Vec<_> = CELLS
+        .iter()
+        .map(|&(name, t, r)| {
+            let profile: Profile = name.parse().expect("profile");
+            let s = profile.at(-f64::ln(t));
+            let maj = Piece::constant(0.0, 1.0, s.majorant(r));
+            let min = Piece::constant(0.0, 1.0, s.min());
+            (format!("{name} {t} {r}"), s, maj, min)
+        })
+        .collect();
+    let sigmas: Vec<_> = setups
+        .iter()
+        .map(|x| {
+            let s = x.1;
+            move |t: f64| s.mu(t)
+        })
+        .collect();
+    let problems: Vec<Problem> = setups
+        .iter()
+        .zip(&sigmas)
+        .map(|(x, sigma)| Problem {
+            a: 0.0,
+            b: 1.0,
+            sigma,
+            majorant: &x.2,
+            minorant: &x.3,
+        })
+        .collect();
+    let ests: Vec<Box<dyn Estimator>> = REGISTRY.iter().map(|e| (e.make)()).collect();
+    let cases: Vec<(&dyn Estimator, &Problem)> = problems
+        .iter()
+        .flat_map(|p| ests.iter().map(move |e| (e.as_ref(), p)))
+        .collect();
+    let measured = overheads_t(&cases, rounds, per_block);
     println!(
-        "\n{:<16} {:<26} {:>8} {:>9} {:>9} {:>7} {:>7}  {:<8} {:>9} {:>7}",
+        "\n{:<16} {:<26} {:>8} {:>9} {:>9} {:>7} {:>13} {:>7}  {:<8} {:>9} {:>7}",
         "cell",
         "estimator",
         "lookups",
         "est. ns",
         "bare ns",
         "ratio",
+        "quartiles",
         "target",
         "",
         "walk ns",
         "ratio"
     );
-    for &(name, t, r) in CELLS {
-        let profile: Profile = name.parse().expect("profile");
-        let s = profile.at(-f64::ln(t));
-        let maj = Piece::constant(0.0, 1.0, s.majorant(r));
-        let min = Piece::constant(0.0, 1.0, s.min());
-        let sigma = move |x: f64| s.mu(x);
-        let p = Problem {
-            a: 0.0,
-            b: 1.0,
-            sigma: &sigma,
-            majorant: &maj,
-            minorant: &min,
-        };
-        for e in REGISTRY {
-            let est = (e.make)();
-            let o = overhead_t(est.as_ref(), &p, blocks, per_block);
-            let (walk_ns, walk_ratio) = o.walk.unwrap_or((f64::NAN, f64::NAN));
-            println!(
-                "{:<16} {:<26} {:>8.1} {:>9.1} {:>9.1} {:>7.3} {:>7}  {:<8} {:>9.1} {:>7.3}",
-                format!("{name} {t} {r}"),
-                e.name,
-                o.samples,
-                o.method_ns,
-                o.bare_ns,
-                o.ratio,
-                "1.15",
-                if o.ratio <= 1.15 { "met" } else { "NOT met" },
-                walk_ns,
-                walk_ratio
-            );
-        }
+    for (i, o) in measured.iter().enumerate() {
+        let (cell, e) = (&setups[i / ests.len()].0, &REGISTRY[i % ests.len()]);
+        println!(
+            "{:<16} {:<26} {:>8.1} {:>9.1} {:>9.1} {:>7.3} {:>6.3}-{:<6.3} {:>7}  {:<8} {:>9.1} {:>7.3}",
+            cell,
+            e.name,
+            o.lookups,
+            o.est_ns,
+            o.bare_ns,
+            o.ratio,
+            o.quartiles.0,
+            o.quartiles.1,
+            "1.15",
+            if o.ratio <= 1.15 { "met" } else { "NOT met" },
+            o.walk_ns,
+            o.walk_ratio
+        );
     }
 }
