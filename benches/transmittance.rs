@@ -63,7 +63,13 @@ fn estimators(c: &mut Criterion) {
                         (u, k) = (Seeded::new(BENCH_SEED), 0);
                     }
                     k += 1;
-                    black_box(bare_transmittance_at(&p, &mut u, &works[k - 1], &at[k - 1]))
+                    black_box(bare_transmittance_at(
+                        &p,
+                        &mut u,
+                        &works[k - 1],
+                        &at[k - 1],
+                        e.flights,
+                    ))
                 })
             });
         }

@@ -8,10 +8,10 @@
 //!
 //! The transmittance estimators ([`transmittance_overheads`]) are measured
 //! all in one rotation: every round times every (cell, estimator) pair in
-//! turn, estimate and bare loop in the order E B W W B E, so that each
-//! pair's rounds are spread over the whole run and see the same mix of
-//! machine load as every other pair's, and a linear drift within a slot
-//! cancels.
+//! turn, estimate and bare loop in the order E B W W B E (each kind
+//! counted by the faster of its two blocks), so that each pair's rounds
+//! are spread over the whole run and see the same mix of machine load as
+//! every other pair's, and neither kind always runs first.
 
 use crate::sampling::{BareWork, Plan, Seeded, Workspace};
 use std::time::Instant;
@@ -154,31 +154,45 @@ pub fn bare_transmittance(
 /// estimators' (docs/performance.md). The draws, logarithms and
 /// exponentials are [`bare_transmittance`]'s.
 ///
-/// Each lookup waits for its draw, as an estimator's lookup waits for the
-/// uniform that places it (a flight's, a power-series point's, a
-/// stratum's jitter): its position is `at[i] + 0·ξ_i`, the same value
-/// (ξ_i is finite), computed after the draw. Without that the loop could
-/// evaluate σ_t at positions known in advance while its draws were still
-/// running, an overlap no estimator has. Lookups past the last draw (the
-/// fixed points of POV-Ray's scheme at jitter 0, the later points of a
-/// comb) wait for nothing. The trackers' positions also wait for the
-/// flight's logarithm and the previous position, which this loop leaves
-/// out, so their ratios stay the harsher figures.
+/// Each lookup waits for what places it in the estimator, so that the
+/// loop overlaps no more and no less than the estimator can. With
+/// `flights` (the trackers, [`Entry::flights`]) lookup i waits for the
+/// logarithm of iteration i and the previous position, as a tentative
+/// collision t_i = t_{i−1} + E_i/μ̄ waits for its flight and the one
+/// before: its position is `at[i] + 0·(E_i + t_{i−1})`. Otherwise it
+/// waits for its draw (a power-series point's, a stratum's jitter):
+/// `at[i] + 0·ξ_i`. Both are the recorded value (the added term is 0),
+/// computed after what it waits for. Without that the loop could evaluate
+/// σ_t at positions known in advance while the draws and logarithms that
+/// place them were still running, an overlap no estimator has. Lookups
+/// past the last draw (the fixed points of POV-Ray's scheme at jitter 0,
+/// the later points of a comb) wait for nothing.
+///
+/// [`Entry::flights`]: crate::transmittance::Entry::flights
 #[inline(never)]
 pub fn bare_transmittance_at(
     p: &crate::transmittance::Problem,
     u: &mut dyn crate::sampling::Uniform,
     w: &TWork,
     at: &[f64],
+    flights: bool,
 ) -> f64 {
     let mut acc = 0.0;
+    let mut prev = 0.0;
     let n = w.draws.max(w.lookups).max(w.lns).max(w.exps);
     for i in 0..n {
         let x = if i < w.draws { u.next() } else { 0.5 };
         let e = if i < w.lns { -(1.0 - x).ln() } else { x };
         let v = if i < w.exps { (-e).exp() } else { e };
         acc += match at.get(i as usize) {
-            Some(&t) => (p.sigma)(t + 0.0 * x) * v,
+            Some(&t) => {
+                // What the position waits for: its flight's logarithm and
+                // the previous position, or its draw.
+                let after = if flights { e + prev } else { x };
+                let t = t + 0.0 * after;
+                prev = t;
+                (p.sigma)(t) * v
+            }
             None => v,
         };
     }
@@ -230,6 +244,15 @@ pub fn record(
 /// The stream seed of the benchmark's blocks.
 pub const BENCH_SEED: u64 = 1;
 
+/// One (estimator, problem) pair to measure.
+#[derive(Clone, Copy)]
+pub struct Case<'a> {
+    pub est: &'a dyn crate::transmittance::Estimator,
+    pub problem: &'a crate::transmittance::Problem<'a>,
+    /// The registry row's `flights` ([`bare_transmittance_at`]).
+    pub flights: bool,
+}
+
 /// One transmittance overhead measurement ([`transmittance_overheads`]).
 #[derive(Clone, Debug, PartialEq)]
 pub struct TOverhead {
@@ -269,15 +292,13 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 /// positions ([`bare_transmittance_at`], the target's basis) and as the
 /// walk in order ([`bare_transmittance`]). A round visits every pair in
 /// turn (in reverse order on odd rounds) and times, per pair, the blocks
-/// E B W W B E; the round's ratio is (E + E)/(B + B), and the figures are
-/// medians over rounds. Spreading each pair's rounds over the whole run
+/// E B W W B E; the round's ratio is min(E, E)/min(B, B) (a block during
+/// which the process was descheduled is slower, never faster), and the
+/// figures are medians over rounds. Spreading each pair's rounds over the whole run
 /// gives every pair the same mix of machine load, instead of the few
 /// milliseconds in which one pair's blocks would otherwise all fall.
 pub fn transmittance_overheads(
-    cases: &[(
-        &dyn crate::transmittance::Estimator,
-        &crate::transmittance::Problem,
-    )],
+    cases: &[Case],
     rounds: usize,
     per_block: usize,
 ) -> Vec<TOverhead> {
@@ -285,18 +306,19 @@ pub fn transmittance_overheads(
     let budget = Budget::default();
     let recorded: Vec<(Vec<TWork>, Vec<Vec<f64>>)> = cases
         .iter()
-        .map(|&(est, p)| record(est, p, BENCH_SEED, per_block))
+        .map(|c| record(c.est, c.problem, BENCH_SEED, per_block))
         .collect();
     let n = per_block.max(1) as f64;
     let k = cases.len();
     // Per pair and round: the E, B and W times (ns per estimate, each the
-    // mean of the round's two blocks).
+    // lesser of the round's two blocks, so that a block the scheduler
+    // interrupted does not count unless both were).
     let mut times = vec![Vec::with_capacity(rounds); k];
     let mut sink = 0.0;
     for round in 0..rounds {
         for j in 0..k {
             let c = if round % 2 == 0 { j } else { k - 1 - j };
-            let (est, p) = cases[c];
+            let (est, p, flights) = (cases[c].est, cases[c].problem, cases[c].flights);
             let (works, at) = &recorded[c];
             let time_e = |sink: &mut f64| {
                 let mut u = Seeded::new(BENCH_SEED);
@@ -310,7 +332,7 @@ pub fn transmittance_overheads(
                 let mut u = Seeded::new(BENCH_SEED);
                 let t = Instant::now();
                 for (w, a) in works.iter().zip(at) {
-                    *sink += bare_transmittance_at(p, &mut u, w, a);
+                    *sink += bare_transmittance_at(p, &mut u, w, a, flights);
                 }
                 t.elapsed().as_nanos() as f64 / n
             };
@@ -328,7 +350,7 @@ pub fn transmittance_overheads(
             let w2 = time_w(&mut sink);
             let b2 = time_b(&mut sink);
             let e2 = time_e(&mut sink);
-            times[c].push((0.5 * (e1 + e2), 0.5 * (b1 + b2), 0.5 * (w1 + w2)));
+            times[c].push((e1.min(e2), b1.min(b2), w1.min(w2)));
         }
     }
     std::hint::black_box(sink);

@@ -2,7 +2,7 @@
 //! cost of its density and source evaluations (docs/performance.md).
 
 use anyhow::Result;
-use mediabench::bench::{overhead, transmittance_overheads as overheads_t};
+use mediabench::bench::{overhead, transmittance_overheads as overheads_t, Case};
 use mediabench::sampling::{MethodConfig, Plan, ProfileId};
 use mediabench::scene::catalogue;
 
@@ -137,9 +137,15 @@ fn transmittance(rounds: usize, per_block: usize) {
         })
         .collect();
     let ests: Vec<Box<dyn Estimator>> = REGISTRY.iter().map(|e| (e.make)()).collect();
-    let cases: Vec<(&dyn Estimator, &Problem)> = problems
+    let cases: Vec<Case> = problems
         .iter()
-        .flat_map(|p| ests.iter().map(move |e| (e.as_ref(), p)))
+        .flat_map(|p| {
+            ests.iter().zip(REGISTRY).map(move |(e, row)| Case {
+                est: e.as_ref(),
+                problem: p,
+                flights: row.flights,
+            })
+        })
         .collect();
     let measured = overheads_t(&cases, rounds, per_block);
     println!(

@@ -46,7 +46,11 @@ pub fn at_majorant<'p>(p: &Problem<'p>) -> Flights<'p, fn(usize, &Piece) -> f64>
 }
 
 impl<'p, F: Fn(usize, &Piece) -> f64> Flights<'p, F> {
-    /// Flights over `p`'s segment at `rate`.
+    /// Flights over `p`'s segment at `rate`. Always inlined: out of line,
+    /// the walker's state is returned through memory and every flight
+    /// then loads and stores its fields there instead of keeping them in
+    /// registers (residual ratio tracking's walker was not inlined).
+    #[inline(always)]
     pub fn new(p: &Problem<'p>, rate: F) -> Self {
         let idx = p
             .majorant
@@ -141,7 +145,8 @@ impl<'p, F: Fn(usize, &Piece) -> f64> Flights<'p, F> {
 
 /// Points of [a, b) at given majorant depths ([`at_depth`]), with a fast
 /// path for a one-piece majorant: its start, clipped end and 1/μ̄ are
-/// found once per estimate.
+/// found once per estimate (its clipped end is then not NaN: the
+/// comparison that admits it fails for NaN).
 pub struct Points<'p> {
     p: Problem<'p>,
     one: Option<(f64, f64, f64)>,
@@ -163,7 +168,13 @@ impl<'p> Points<'p> {
     #[inline(always)]
     pub fn at(&self, s: f64) -> (f64, f64) {
         match self.one {
-            Some((lo, hi, inv)) => ((lo + s * inv).min(hi), inv),
+            Some((lo, hi, inv)) => {
+                // min(x, hi) as one comparison: the same value as
+                // `f64::min` (hi is not NaN here, and a NaN x gives hi
+                // either way), without its NaN handling.
+                let x = lo + s * inv;
+                (if x < hi { x } else { hi }, inv)
+            }
             None => {
                 let (x, mu) = at_depth(&self.p, s);
                 (x, 1.0 / mu)

@@ -258,6 +258,12 @@ pub struct Entry {
     /// True when the estimator is unbiased (whatever the majorant, unless
     /// its file says otherwise).
     pub unbiased: bool,
+    /// True when its lookups are at the tentative collisions of free
+    /// flights ([`flights`]): each position follows from the previous one
+    /// and its flight's logarithm, so a lookup waits for both. The bare
+    /// loop of `mediabench bench` keeps that dependency
+    /// (docs/performance.md).
+    pub flights: bool,
     /// Its parameters and how they are chosen, in words.
     pub parameters: &'static str,
     /// The estimator at those parameters.
@@ -270,6 +276,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "track_length",
         needs_majorant: true,
         unbiased: true,
+        flights: true,
         parameters: "flights at the majorant; unbiased only where μ̄ ≥ σ_t (elsewhere its mean is exp(−∫min(σ_t, μ̄)))",
         make: || Box::new(track_length::TrackLength),
     },
@@ -277,6 +284,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "ratio",
         needs_majorant: true,
         unbiased: true,
+        flights: true,
         parameters: "flights at the majorant",
         make: || Box::new(ratio::Ratio),
     },
@@ -284,6 +292,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "residual_ratio",
         needs_majorant: true,
         unbiased: true,
+        flights: true,
         parameters: "control μ_c = the minorant of each majorant piece (min(minorant, μ̄)), residual bound μ̄_r = μ̄ − μ_c",
         make: || Box::new(residual_ratio::ResidualRatio),
     },
@@ -291,6 +300,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "next_flight_ratio",
         needs_majorant: true,
         unbiased: true,
+        flights: true,
         parameters: "flights at the majorant",
         make: || Box::new(next_flight::NextFlight),
     },
@@ -298,6 +308,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "unidirectional",
         needs_majorant: true,
         unbiased: true,
+        flights: true,
         parameters: "balance-heuristic MIS of ratio and next-flight ratio tracking on one path",
         make: || Box::new(unidirectional::Unidirectional),
     },
@@ -305,6 +316,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "pseries_ratio",
         needs_majorant: true,
         unbiased: true,
+        flights: false,
         parameters: "order N ~ Poisson(τ̄), points from the majorant's density",
         make: || Box::new(pseries_ratio::PseriesRatio),
     },
@@ -312,6 +324,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "pseries_next_flight_ratio",
         needs_majorant: true,
         unbiased: true,
+        flights: false,
         parameters: "terms weighted by 1/(1 − C_{i−1}), C the Poisson(τ̄) CDF; one uniform stops it",
         make: || Box::new(pseries_next_flight::PseriesNextFlight),
     },
@@ -319,6 +332,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "pseries_cdf",
         needs_majorant: true,
         unbiased: true,
+        flights: false,
         parameters: "deterministic terms up to the Poisson(τ̄) CDF 0.99, then roulette with continuation τ̄/i",
         make: || Box::new(pseries_cdf::PseriesCdf { level: 0.99 }),
     },
@@ -326,6 +340,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "pseries_cumulative",
         needs_majorant: true,
         unbiased: true,
+        flights: false,
         parameters: "roulette on the running term, one uniform rescaled",
         make: || Box::new(pseries_cumulative::PseriesCumulative),
     },
@@ -333,6 +348,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "unbiased_ray_marching",
         needs_majorant: false,
         unbiased: true,
+        flights: false,
         parameters: "comb of M = ⌈τ̄⌉ points per optical-depth estimate; control from a pilot comb; roulette q_k = max(0.05, min(1, 2B/k)) with B the pilot's spread",
         make: || Box::new(unbiased_ray_marching::UnbiasedRayMarching::default()),
     },
@@ -340,6 +356,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "ray_marching",
         needs_majorant: false,
         unbiased: false,
+        flights: false,
         parameters: "N = ⌈τ̄⌉ strata, one jittered point in each",
         make: || Box::new(ray_marching::RayMarching),
     },
@@ -347,6 +364,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "povray_shadow",
         needs_majorant: false,
         unbiased: false,
+        flights: false,
         parameters: "POV-Ray 3.8 shadow ray at its defaults: method 3, intervals 1, samples 10 (K = 5 sub-intervals, 11 lookups), jitter 0; no subdivision (extinction only)",
         make: || Box::new(povray_shadow::PovrayShadow::defaults()),
     },
@@ -354,6 +372,7 @@ pub const REGISTRY: &[Entry] = &[
         name: "povray_shadow_matched",
         needs_majorant: false,
         unbiased: false,
+        flights: false,
         parameters: "the same scheme with samples 2K − 1 chosen so that its 2K + 1 lookups ≥ ⌈τ̄⌉ (at least K = 1), jitter 0",
         make: || Box::new(povray_shadow::PovrayShadow::matched()),
     },
