@@ -168,13 +168,8 @@ impl<'p> Points<'p> {
     #[inline(always)]
     pub fn at(&self, s: f64) -> (f64, f64) {
         match self.one {
-            Some((lo, hi, inv)) => {
-                // min(x, hi) as one comparison: the same value as
-                // `f64::min` (hi is not NaN here, and a NaN x gives hi
-                // either way), without its NaN handling.
-                let x = lo + s * inv;
-                (if x < hi { x } else { hi }, inv)
-            }
+            // hi is not NaN here, so `at_most` is `min`.
+            Some((lo, hi, inv)) => (super::at_most(lo + s * inv, hi), inv),
             None => {
                 let (x, mu) = at_depth(&self.p, s);
                 (x, 1.0 / mu)

@@ -221,6 +221,31 @@ impl<'a> Lookups<'a> {
     }
 }
 
+/// max(x, 0) as one comparison: the value `x.max(0.0)` has wherever it is
+/// used here (a NaN x gives 0 either way; a −0 may come back as +0, which
+/// e^{−x} does not tell apart), without `f64::max`'s NaN handling on the
+/// trackers' per-vertex path.
+#[inline(always)]
+pub fn nonneg(x: f64) -> f64 {
+    if x > 0.0 {
+        x
+    } else {
+        0.0
+    }
+}
+
+/// min(x, hi) as one comparison, for an `hi` that is not NaN: the value of
+/// `x.min(hi)` (a NaN x gives hi either way) without `f64::min`'s NaN
+/// handling, on the power series' per-term paths.
+#[inline(always)]
+pub fn at_most(x: f64, hi: f64) -> f64 {
+    if x < hi {
+        x
+    } else {
+        hi
+    }
+}
+
 /// Reciprocals 1/i of the first orders, so that the power series multiply
 /// instead of dividing per term.
 const RECIPS: [f64; 128] = {

@@ -5,7 +5,7 @@
 //! any μ̄ > 0.
 
 use super::flights::at_majorant;
-use super::{Budget, Estimator, Lookups, Problem, TEstimate};
+use super::{nonneg, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
 /// Next-flight ratio tracking.
@@ -23,7 +23,7 @@ impl Estimator for NextFlight {
                 return l.cut(est);
             }
             w *= 1.0 - l.at(c.t) * c.inv_rate;
-            est += w * l.exp(-(total - f.done).max(0.0));
+            est += w * l.exp(-nonneg(total - f.done));
         }
         l.done(est)
     }

@@ -60,6 +60,29 @@ impl Estimator for PovrayShadow {
         let draw = |u: &mut dyn Uniform| if jit != 0.0 { u.next() - 0.5 } else { 0.0 };
         let mut od0 = l.at(p.a + ds * dd * jit * draw(u));
         let mut od = 0.0;
+        if jit == 0.0 {
+            // POV-Ray's default: no draws, and every jitter offset is +0, so
+            // the points are a + ds·u₁ and a + ds·(u₁ − dd/2) exactly (u₁ and
+            // u₁ − dd/2 are positive, so adding +0 changes neither): the
+            // same lookups without the zero products.
+            for j in 1..=k {
+                if l.exhausted() {
+                    let v = l.exp(-od * ds / k as f64);
+                    return l.cut(v);
+                }
+                let u1 = j as f64 * dd;
+                let od1 = l.at(p.a + ds * u1);
+                if l.exhausted() {
+                    let v = l.exp(-od * ds / k as f64);
+                    return l.cut(v);
+                }
+                let odm = l.at(p.a + ds * (u1 - 0.5 * dd));
+                od += (od0 + odm + od1) / 3.0;
+                od0 = od1;
+            }
+            let v = l.exp(-od * ds / k as f64);
+            return l.done(v);
+        }
         for j in 1..=k {
             if l.exhausted() {
                 let v = l.exp(-od * ds / k as f64);

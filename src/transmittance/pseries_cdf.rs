@@ -14,7 +14,7 @@
 
 use super::extended::Ext;
 use super::flights::Points;
-use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
+use super::{at_most, recip, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 use std::cell::Cell;
 
@@ -96,7 +96,7 @@ impl Estimator for PseriesCdf {
         let mut survive = 1.0;
         loop {
             i += 1;
-            survive *= (tau * recip(i)).min(1.0);
+            survive *= at_most(tau * recip(i), 1.0);
             if u0 >= survive {
                 break;
             }

@@ -11,7 +11,7 @@
 
 use super::extended::Ext;
 use super::flights::Points;
-use super::{recip, Budget, Estimator, Lookups, Problem, TEstimate};
+use super::{at_most, recip, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
 /// The cumulative power series.
@@ -43,11 +43,11 @@ impl Estimator for PseriesCumulative {
             let (x, inv) = pts.at(u.next() * tau);
             let step = tau * (1.0 - l.at(x) * inv) * recip(i);
             let a = if w.e == 0 {
-                (w.m * step).abs().min(1.0)
+                at_most((w.m * step).abs(), 1.0)
             } else {
                 let mut ws = w;
                 ws.mul(step);
-                ws.get().abs().min(1.0)
+                at_most(ws.get().abs(), 1.0)
             };
             sum.add(w);
             if a <= rho {

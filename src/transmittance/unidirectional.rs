@@ -6,7 +6,7 @@
 //! W·2v/(1 + v). Unbiased for any μ̄ > 0.
 
 use super::flights::at_majorant;
-use super::{Budget, Estimator, Lookups, Problem, TEstimate};
+use super::{nonneg, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
 /// Unidirectional MIS.
@@ -20,7 +20,7 @@ impl Estimator for Unidirectional {
         let mut w = 1.0;
         let mut est = 0.0;
         loop {
-            let v = l.exp(-(total - f.done).max(0.0));
+            let v = l.exp(-nonneg(total - f.done));
             match f.next(u, &mut l) {
                 Some(c) => {
                     est += w * v / (1.0 + v);
