@@ -54,7 +54,8 @@ fn estimators(c: &mut Criterion) {
                     black_box(est.estimate(&p, &mut u, Budget::default()))
                 })
             });
-            let (works, at): (Vec<TWork>, Vec<Vec<f64>>) = record(est.as_ref(), &p, BENCH_SEED, RUN);
+            let (works, at): (Vec<TWork>, Vec<Vec<f64>>) =
+                record(est.as_ref(), &p, BENCH_SEED, RUN);
             let mut u = Seeded::new(BENCH_SEED);
             let mut k = 0;
             g.bench_function(BenchmarkId::new(format!("{cell}-bare"), e.name), |b| {

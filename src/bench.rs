@@ -297,11 +297,7 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 /// figures are medians over rounds. Spreading each pair's rounds over the whole run
 /// gives every pair the same mix of machine load, instead of the few
 /// milliseconds in which one pair's blocks would otherwise all fall.
-pub fn transmittance_overheads(
-    cases: &[Case],
-    rounds: usize,
-    per_block: usize,
-) -> Vec<TOverhead> {
+pub fn transmittance_overheads(cases: &[Case], rounds: usize, per_block: usize) -> Vec<TOverhead> {
     use crate::transmittance::Budget;
     let budget = Budget::default();
     let recorded: Vec<(Vec<TWork>, Vec<Vec<f64>>)> = cases
