@@ -308,14 +308,24 @@ fn events_are_scored_per_channel_jointly_and_excluded_when_without_truth() {
 
 #[test]
 fn method_2_stratified_truths_match_the_sampler() {
-    // Method 2 with forward jitter 1 and samples 4,8 under a huge
-    // variance: every interval stops at n = min = 4, so each estimate is
-    // the mean of four stratified samples. Its mean and variance over
-    // 20,000 trials must match the stratified truths, centre =
-    // Σ E[x_j]/4 and Var = Σ Var[x_j]/16, within 4 standard errors
-    // (two-sided α ≈ 6e-5 each, normal approximation; the variance's SE
-    // from the fourth moment). Constant media, so the moments are exact.
-    for name in ["absemit", "scatter_point"] {
+    // Method 2 with samples 4,8 under a huge variance: every interval
+    // stops at n = min = 4, so each estimate is the mean of four
+    // stratified samples. Its mean and variance over 20,000 trials must
+    // match the stratified truths, centre = Σ E[x_j]/4 and
+    // Var = Σ Var[x_j]/16, within 4 standard errors (two-sided α ≈ 6e-5
+    // each, normal approximation; the variance's SE from the fourth
+    // moment). Constant media, so the moments are exact. Three jitter
+    // cases: forward jitter 1 (3.8's default form), and centred jitter
+    // 0.6 and 1.5; above 1 the centred form clamps to the stratum, so its
+    // samples carry point masses at the stratum's edges, which the truth
+    // adds as a mixture. The per-interval checks total 3·intervals per
+    // case; the family of 2·3·(checks) z-tests is at most a few hundred,
+    // so the chance of any false failure is below 0.02.
+    let cases: [(&str, &str); 3] = [("forward", "1"), ("centred", "0.6"), ("centred", "1.5")];
+    for ((form, jitter), name) in cases
+        .iter()
+        .flat_map(|c| ["absemit", "scatter_point"].map(|n| (*c, n)))
+    {
         let s = scene(name);
         let p = plan(
             &s,
@@ -324,12 +334,14 @@ fn method_2_stratified_truths_match_the_sampler() {
                 &[
                     ("method", "2"),
                     ("samples", "4,8"),
-                    ("jitter", "1"),
+                    ("jitter", jitter),
                     ("variance", "1e30"),
                     ("intervals", "1"),
                 ],
-            ),
+            )
+            .with_switch("jitter", form),
         );
+        let name = format!("{name} {form} jitter {jitter}");
         let truth =
             CellTruth::for_cell(&s, &p, &mediabench::reference::Settings::default()).unwrap();
         let n = 20_000;
