@@ -221,9 +221,7 @@ fn pure_gradient_emission() {
     // gradient z scale 2 translated by 0.1: density (z − 0.1)/2 ... over a
     // stretch without wraps; and the oracle's grad (e/4).
     for &(scale, shift, len) in &[(2.0, 0.0, 1.0), (3.0, -0.2, 2.5), (1.0, 0.0, 0.999)] {
-        let mut d = Density::new(Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        }));
+        let mut d = Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0))));
         d.inverse = d
             .inverse
             .then_scale(Vec3::new(scale, scale, scale))
@@ -440,9 +438,7 @@ fn stress_scenes() -> Vec<(&'static str, Scene)> {
     ));
     let mut m = Medium::empty();
     m.scattering = Rgb::new(0.05, 0.1, 0.2);
-    let mut d = Density::new(Pattern::Gradient(Gradient {
-        vector: Vec3::new(0.0, 1.0, 1.0),
-    }));
+    let mut d = Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 1.0, 1.0))));
     d.inverse = d.inverse.then_scale(Vec3::new(0.37, 0.37, 0.37));
     m.densities.push(d);
     let spots: Vec<Light> = (0..8).map(|k| spot(k as f64 + 0.5, 5.0, 5.0)).collect();
@@ -920,9 +916,7 @@ fn a_gradient_on_a_2e10_sky_ray_is_summed_by_period() {
         let mut m = Medium::empty();
         m.absorption = grey(absorb);
         m.emission = grey(e);
-        m.densities.push(Density::new(Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        })));
+        m.densities.push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)))));
         let s = scene(
             z_ray(),
             Container::Atmosphere { depth: None },
@@ -1041,9 +1035,7 @@ fn soft_spot_edges_and_cylinder_lights_against_monte_carlo() {
     let mut m = Medium::empty();
     m.scattering = Rgb::new(0.3, 0.6, 1.2);
     m.absorption = grey(0.1);
-    let mut d = Density::new(Pattern::Gradient(Gradient {
-        vector: Vec3::new(0.3, 1.0, 1.0),
-    }));
+    let mut d = Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.3, 1.0, 1.0))));
     d.inverse = d.inverse.then_scale(Vec3::new(0.7, 0.7, 0.7));
     m.densities.push(d);
     let mut spot = Light::point(Vec3::new(0.0, 3.0, 1.0));
@@ -1139,9 +1131,7 @@ fn a_lit_gradient_on_a_sky_ray_is_bounded_past_the_break_limit() {
         let mut m = Medium::empty();
         m.scattering = Rgb::new(0.01, 0.02, 0.03);
         m.absorption = grey(sa);
-        m.densities.push(Density::new(Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        })));
+        m.densities.push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)))));
         let mut l = Light::point(Vec3::new(2.0, 1.0, 3.0));
         l.media_attenuation = atten;
         let s = scene(

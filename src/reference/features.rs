@@ -180,9 +180,7 @@ mod tests {
 
     #[test]
     fn gradient_breaks_at_wraps() {
-        let d = Density::new(Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        }));
+        let d = Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0))));
         let l = LineDensity::new(&d, Vec3::new(0.0, 0.0, -2.5), Vec3::new(0.0, 0.0, 1.0));
         let mut v = Vec::new();
         let n = l.breaks(0.0, 5.0, Some(&mut v));
@@ -217,9 +215,7 @@ mod tests {
 
     fn patterns() -> Vec<Pattern> {
         vec![
-            Pattern::Gradient(Gradient {
-                vector: Vec3::new(0.3, -0.5, 1.1),
-            }),
+            Pattern::Gradient(Gradient::new(Vec3::new(0.3, -0.5, 1.1))),
             Pattern::Spherical(Spherical),
             Pattern::Linear(Linear {
                 axis: Vec3::new(0.0, 1.0, 0.0),

@@ -1,8 +1,10 @@
-//! POV-Ray's `gradient V`: the fraction of p·V, wrapped as POV-Ray's
-//! ramp_wave wraps it, then clipped to [0, 1] by the grey default map
-//! (docs/povray-media.md §3.1).
+//! POV-Ray's `gradient V`: the fraction of p·U, U = V/|V|, wrapped as
+//! POV-Ray's ramp_wave wraps it, then clipped to [0, 1] by the grey
+//! default map (docs/povray-media.md §3.1). POV-Ray's parser normalises
+//! the vector, in every version (docs/scene-format.md, `[[media.density]]`), so
+//! only V's direction matters: `gradient <0, 0, 3>` is `gradient z`.
 //!
-//! Break points: r = q·V crossing 1, 2, 3, … (the wrap above 1), and 0,
+//! Break points: r = q·U crossing 1, 2, 3, … (the wrap above 1), and 0,
 //! −1.00001k and −1.00001k − 1 (ramp_wave's `fmod(v, 1.00001)` below 0).
 
 use super::line::lattice_hits;
@@ -14,7 +16,34 @@ use crate::scene::geometry::Vec3;
 /// `gradient V`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Gradient {
-    pub vector: Vec3,
+    /// V as the scene gives it (the exporter writes it back unchanged, so
+    /// that POV-Ray normalises the same vector).
+    vector: Vec3,
+    /// V/|V| as POV-Ray 3.6.1 and 3.7.0 compute it (each component times
+    /// the reciprocal of the length, [`Vec3::normalized`]); the value and
+    /// every bound use it.
+    unit: Vec3,
+}
+
+impl Gradient {
+    /// `gradient V`, V non-zero with a length that does not underflow
+    /// (the scene format refuses others).
+    pub fn new(vector: Vec3) -> Self {
+        Gradient {
+            vector,
+            unit: vector.normalized(),
+        }
+    }
+
+    /// V as given.
+    pub fn vector(&self) -> Vec3 {
+        self.vector
+    }
+
+    /// V/|V|, the vector the pattern uses.
+    pub fn unit(&self) -> Vec3 {
+        self.unit
+    }
 }
 
 impl PatternFn for Gradient {
@@ -23,14 +52,12 @@ impl PatternFn for Gradient {
     const PLAIN: bool = false;
 
     fn parse(fields: &dyn Fields) -> Result<Self, InputError> {
-        Ok(Gradient {
-            vector: fields.vec3("vector")?,
-        })
+        Ok(Gradient::new(fields.axis("vector")?))
     }
 
     #[inline]
     fn value(&self, q: Vec3) -> f64 {
-        let r = q.dot(self.vector);
+        let r = q.dot(self.unit);
         let r = if r > 1.0 { r % 1.0 } else { r };
         grey_map(pov_ramp_wave(r))
     }
@@ -40,7 +67,7 @@ impl PatternFn for Gradient {
     }
 
     fn breaks(&self, line: &Line, lo: f64, hi: f64, mut out: Option<&mut Vec<f64>>) -> f64 {
-        let (r0, r1) = (line.q0.dot(self.vector), line.q1.dot(self.vector));
+        let (r0, r1) = (line.q0.dot(self.unit), line.q1.dot(self.unit));
         let mut n = lattice_hits(r0, r1, lo, hi, 1.0, 0.0, (1.0, f64::INFINITY), out.as_deref_mut());
         n += lattice_hits(
             r0,
@@ -67,7 +94,7 @@ impl PatternFn for Gradient {
 
     fn regions(&self, line: &Line) -> Regions {
         let (ninf, inf) = (f64::NEG_INFINITY, f64::INFINITY);
-        let (r0, r1) = (line.q0.dot(self.vector), line.q1.dot(self.vector));
+        let (r0, r1) = (line.q0.dot(self.unit), line.q1.dot(self.unit));
         if r1 == 0.0 {
             return vec![(ninf, inf, None)];
         }
@@ -82,7 +109,7 @@ impl PatternFn for Gradient {
     }
 
     fn far(&self, line: &Line) -> Far {
-        let (r0, r1) = (line.q0.dot(self.vector), line.q1.dot(self.vector));
+        let (r0, r1) = (line.q0.dot(self.unit), line.q1.dot(self.unit));
         if r1 > 0.0 {
             Far::Periodic {
                 from: (1.0 - r0) / r1,
@@ -106,11 +133,11 @@ impl PatternFn for Gradient {
         // slope r₁, then clamped to [0, 1] (monotone). Taken from the
         // midpoint, so a piece that ends on a wrap is bounded by its own
         // side's limit.
-        let r1 = line.q1.dot(self.vector).abs();
+        let r1 = line.q1.dot(self.unit).abs();
         let m = 0.5 * (a + b);
         let v = self.value(line.q(m));
         let h = 0.5 * (b - a) * r1;
-        let slack = 4.0 * f64::EPSILON * (1.0 + line.q(m).dot(self.vector).abs());
+        let slack = 4.0 * f64::EPSILON * (1.0 + line.q(m).dot(self.unit).abs());
         (
             (v - h - slack).clamp(0.0, 1.0),
             (v + h + slack).clamp(0.0, 1.0),

@@ -401,9 +401,7 @@ mod tests {
             Pattern::Spherical(Spherical).pov(),
             PovExport::Pattern("spherical".into())
         );
-        let g = Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.5, 1e-7),
-        });
+        let g = Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.5, 1e-7)));
         assert_eq!(
             g.pov(),
             PovExport::Pattern("gradient <0, 0.5, 1e-7>".into())
@@ -504,9 +502,7 @@ mod tests {
 
     #[test]
     fn gradient_scaled_by_two_is_half_z() {
-        let mut d = Density::new(Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        }));
+        let mut d = Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0))));
         d.inverse = d.inverse.then_scale(Vec3::new(2.0, 2.0, 2.0));
         assert_eq!(d.value(z(0.5)), 0.25);
         assert_eq!(d.value(z(1.0)), 0.5);
@@ -514,13 +510,33 @@ mod tests {
 
     #[test]
     fn gradient_wraps_like_pov_ray() {
-        let d = Pattern::Gradient(Gradient {
-            vector: Vec3::new(0.0, 0.0, 1.0),
-        });
+        let d = Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)));
         assert!((d.value(z(1.25)) - 0.25).abs() < 1e-15);
         assert_eq!(d.value(z(1.0)), 1.0);
         assert!((d.value(z(-0.25)) - 0.75).abs() < 1e-15);
         assert_eq!(d.value(z(0.0)), 0.0);
+    }
+
+    #[test]
+    fn a_gradient_vector_is_normalised_as_pov_ray_parses_it() {
+        // POV-Ray renders `gradient <0, 0, 3>` as `gradient z`: only the
+        // direction counts.
+        let three = Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 3.0)));
+        let one = Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)));
+        for t in [-0.75, -0.1, 0.1, 0.25, 0.5, 0.9, 1.25, 2.6] {
+            assert_eq!(three.value(z(t)), one.value(z(t)), "z = {t}");
+        }
+        assert_eq!(three.value(z(0.25)), 0.25);
+        // 3.7.0's rounding (times the reciprocal of the length), which
+        // 3.8's division does not share for this vector.
+        let g = Gradient::new(Vec3::new(0.0, 0.0, 49.0));
+        assert_eq!(g.unit().z, 49.0 * (1.0 / 49.0));
+        assert_ne!(g.unit().z, 1.0);
+        // The exporter writes the vector as given; POV-Ray normalises it.
+        assert_eq!(
+            Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 3.0))).pov(),
+            PovExport::Pattern("gradient <0, 0, 3>".into())
+        );
     }
 
     #[test]
