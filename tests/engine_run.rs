@@ -12,8 +12,9 @@ use mediabench::sampling::ProfileId;
 use std::collections::BTreeMap;
 use std::path::Path;
 
-/// A small engine experiment: two renderable scenes and one POV-Ray
-/// cannot express (value noise), method 2 by the model and by the engine,
+/// A small engine experiment: two renderable scenes, one POV-Ray
+/// cannot express (value noise) and one whose render clips (bright),
+/// method 2 by the model and by the engine,
 /// and method 4 (a whole-ray estimator) by the engine. Method 4 is valid
 /// only under the corrected profile (the pov profiles refuse it as POV-Ray
 /// does); the engine then refuses it as a method POV-Ray does not have.
@@ -23,7 +24,7 @@ seed = 7
 trials = 1024
 timing_budget = 0.5
 [scenes]
-names = ["absemit", "grad", "noise"]
+names = ["absemit", "grad", "noise", "bright"]
 [[configs]]
 label = "m2"
 profile = "pov-3.7.0"
@@ -146,6 +147,13 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
         noise["message"].starts_with("not renderable by POV-Ray:")
             && noise["message"].contains("noise"),
         "{noise:?}"
+    );
+    let bright = row(&summary, "bright/m2@povray");
+    assert_eq!(bright["status"], "rejected", "{bright:?}");
+    assert!(
+        bright["message"].starts_with("not renderable by POV-Ray:")
+            && bright["message"].ends_with("pixels read 65535: the value would clip at 1"),
+        "{bright:?}"
     );
     let m4 = row(&summary, "absemit/m4@povray");
     assert_eq!(m4["status"], "rejected");

@@ -105,3 +105,49 @@ fn the_installed_binary_matches_the_model_and_a_changed_renderer_is_flagged() {
     assert!(!html.contains("cells/grad__m2/diff.png"));
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// A render that clips is refused by `verify` as an engine cell of `run`
+/// refuses it (docs/engine.md §3, §5): `bright` (radiance near 1e30)
+/// reads 65535 everywhere. The cell is a `refused` row with the run's
+/// reason, not a compared cell, and it does not make verify exit 1.
+#[test]
+fn verify_refuses_a_render_that_clips_as_run_does() {
+    let Some(_) = povray("verify_refuses_a_render_that_clips_as_run_does") else {
+        return;
+    };
+    let dir = common::scratch("engine-verify", "clip");
+    std::fs::create_dir_all(&dir).unwrap();
+    let out_dir = dir.join("v");
+    let o = out_dir.display().to_string();
+    let out = common::mediabench(
+        &["verify", "bright", "emit", "--methods", "2", "--out", &o],
+        &dir,
+    );
+    let text = std::fs::read_to_string(out_dir.join("verify.csv")).unwrap();
+    let mut rdr = csv::Reader::from_reader(text.as_bytes());
+    let h = rdr.headers().unwrap().clone();
+    let rows: Vec<csv::StringRecord> = rdr.records().map(|r| r.unwrap()).collect();
+    let col =
+        |r: &csv::StringRecord, k: &str| r[h.iter().position(|x| x == k).unwrap()].to_string();
+    let bright = rows.iter().find(|r| &r[0] == "bright").unwrap();
+    assert_eq!(col(bright, "status"), "refused", "{text}");
+    let reason = col(bright, "reason");
+    assert!(
+        reason.contains("pixels read 65535: the value would clip at 1"),
+        "{reason}"
+    );
+    assert_eq!(
+        col(bright, "max_code_diff"),
+        "",
+        "a refused cell is not compared"
+    );
+    let emit = rows.iter().find(|r| &r[0] == "emit").unwrap();
+    assert_eq!(col(emit, "status"), "bit-exact", "{text}");
+    assert_eq!(
+        out.status.code(),
+        Some(0),
+        "{}",
+        String::from_utf8_lossy(&out.stdout)
+    );
+    let _ = std::fs::remove_dir_all(&dir);
+}

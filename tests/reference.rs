@@ -916,7 +916,10 @@ fn a_gradient_on_a_2e10_sky_ray_is_summed_by_period() {
         let mut m = Medium::empty();
         m.absorption = grey(absorb);
         m.emission = grey(e);
-        m.densities.push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)))));
+        m.densities
+            .push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(
+                0.0, 0.0, 1.0,
+            )))));
         let s = scene(
             z_ray(),
             Container::Atmosphere { depth: None },
@@ -1131,7 +1134,10 @@ fn a_lit_gradient_on_a_sky_ray_is_bounded_past_the_break_limit() {
         let mut m = Medium::empty();
         m.scattering = Rgb::new(0.01, 0.02, 0.03);
         m.absorption = grey(sa);
-        m.densities.push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(0.0, 0.0, 1.0)))));
+        m.densities
+            .push(Density::new(Pattern::Gradient(Gradient::new(Vec3::new(
+                0.0, 0.0, 1.0,
+            )))));
         let mut l = Light::point(Vec3::new(2.0, 1.0, 3.0));
         l.media_attenuation = atten;
         let s = scene(

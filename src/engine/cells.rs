@@ -144,11 +144,8 @@ pub fn data(
     let ((w, h), shared, per) = data_size(plan);
     let predict = t.elapsed();
     let r = render(binary, &pov, &dir.join("data.png"), w, h, &[])?;
-    let clipped = r.codes.iter().flatten().filter(|&&c| c == u16::MAX).count();
-    if clipped > 0 {
-        return Err(CellError::Refused(format!(
-            "{clipped} channel values of {w}x{h} pixels read 65535: the value would clip at 1"
-        )));
+    if let Some(why) = clipping(&r.codes, w, h) {
+        return Err(CellError::Refused(why));
     }
     let mean_code = (0..3)
         .map(|c| r.codes.iter().map(|p| p[c] as f64).sum::<f64>() / r.codes.len() as f64)
@@ -180,6 +177,17 @@ pub fn data(
         harness,
         predict,
         predicted_draws_per_pixel: per,
+    })
+}
+
+/// Why a render of `w`×`h` pixels is refused because it clips: some
+/// channel reads 65535, so the value would clip at 1 and the pixel says
+/// only that the value is at least 1. `None` when nothing clips. Engine
+/// cells and `verify` refuse such renders alike.
+pub fn clipping(codes: &[[u16; 3]], w: usize, h: usize) -> Option<String> {
+    let clipped = codes.iter().flatten().filter(|&&c| c == u16::MAX).count();
+    (clipped > 0).then(|| {
+        format!("{clipped} channel values of {w}x{h} pixels read 65535: the value would clip at 1")
     })
 }
 

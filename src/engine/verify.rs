@@ -176,6 +176,14 @@ pub fn verify(
     crate::fsutil::write_atomic(&pov, text.as_bytes())?;
     let out = dir.join("render.png");
     let r = render(binary, &pov, &out, w, h, &[])?;
+    // A render that clips is refused as an engine cell of a run refuses
+    // it (docs/engine.md §5): a clipped code says only "at least 1".
+    if let Some(reason) = super::cells::clipping(&r.codes, w, h) {
+        return Err(VerifyError::Refused(super::export::Refusal {
+            scene: scene.name.clone(),
+            reason,
+        }));
+    }
     let t_model = std::time::Instant::now();
     let model = replay(&plan, w, h);
     model_time += t_model.elapsed();
