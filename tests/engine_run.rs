@@ -18,6 +18,7 @@ use std::path::Path;
 /// and method 4 (a whole-ray estimator) by the engine. Method 4 is valid
 /// only under the corrected profile (the pov profiles refuse it as POV-Ray
 /// does); the engine then refuses it as a method POV-Ray does not have.
+/// A sweep over methods 1 and 3 on absemit is rendered by the engine too.
 const EXPERIMENT: &str = r#"
 name = "engine-small"
 seed = 7
@@ -44,6 +45,14 @@ profile = "corrected"
 engine = "povray"
 [configs.set]
 method = 4
+[[sweeps]]
+label = "s"
+profile = "pov-3.7.0"
+pov_version = "3.7"
+scenes = ["absemit"]
+keyword = "method"
+values = [1, 3]
+engine = "povray"
 "#;
 
 /// A CSV file as rows of column → value.
@@ -138,6 +147,14 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
             let d = (f(e, "mean") - f(m, "mean")).abs();
             assert!(d <= 5.0 * se + q, "{scene} {c}: |Δmean| {d} > 5·{se} + {q}");
         }
+    }
+
+    // A sweep's points are engine cells when the sweep names the engine.
+    for v in ["1", "3"] {
+        let e = row(&summary, &format!("absemit/s/{v}@povray"));
+        assert_eq!(e["status"], "ok", "{e:?}");
+        assert_eq!(e["engine"], "povray", "{e:?}");
+        assert_eq!(e["samples_mean"], "", "{e:?}");
     }
 
     // Refused cells are rows with the reason.
@@ -253,8 +270,38 @@ fn a_bad_engine_or_binary_is_exit_2_with_its_place() {
             "not a usable POV-Ray binary",
         ),
     ];
-    for (k, (extra, args, expect)) in cases.iter().enumerate() {
-        std::fs::write(dir.join("bad.toml"), exp(extra)).unwrap();
+    // The same checks in a sweep, at the sweep's own line and field.
+    let sweep = |extra: &str| {
+        format!(
+            "name = \"bad\"\ntrials = 4\n[scenes]\nnames = [\"absemit\"]\n[[sweeps]]\nlabel = \"s\"\nprofile = \"pov-3.7.0\"\nkeyword = \"samples\"\nvalues = [1, 2]\n{extra}\n"
+        )
+    };
+    let sweep_cases: &[(&str, &str)] = &[
+        (
+            "engine = \"blender\"",
+            "bad.toml:10:10: field `sweeps[0].engine`",
+        ),
+        (
+            "engine = \"povray\"\nbinary = \"/nonexistent/povray\"",
+            "bad.toml:11:10: field `sweeps[0].binary`",
+        ),
+        (
+            "binary = \"povray\"",
+            "bad.toml:10:10: field `sweeps[0].binary`",
+        ),
+        (
+            "engine = \"povray\"\nbinary = \"\"",
+            "bad.toml:11:10: field `sweeps[0].binary`",
+        ),
+    ];
+    let cases: Vec<(String, &[&str], &str)> = cases
+        .iter()
+        .map(|(e, a, x)| (exp(e), *a, *x))
+        .chain(sweep_cases.iter().map(|(e, x)| (sweep(e), &[][..], *x)))
+        .collect();
+    for (k, (text, args, expect)) in cases.iter().enumerate() {
+        let extra = text;
+        std::fs::write(dir.join("bad.toml"), text).unwrap();
         let out = dir.join(format!("out{k}"));
         let o = out.display().to_string();
         let mut a = vec!["run", "bad.toml", "--out", &o];

@@ -243,6 +243,11 @@ pub struct SweepFile {
     pub switches: BTreeMap<Spanned<String>, Spanned<toml::Value>>,
     pub keyword: Spanned<String>,
     pub values: Spanned<Vec<Spanned<toml::Value>>>,
+    /// As in `[[configs]]`: every point of the sweep is rendered by the
+    /// engine (docs/engine.md §5).
+    pub engine: Option<Spanned<String>>,
+    /// As in `[[configs]]`: the engine's binary.
+    pub binary: Option<Spanned<String>>,
 }
 
 /// A configuration of an experiment.
@@ -1408,6 +1413,7 @@ impl Experiment {
             let field = format!("sweeps[{i}]");
             let profiles = b.profile_list(&field, span(&s.label), &s.profile, &s.profiles)?;
             let scenes_on = b.scene_list(&field, &s.scenes, &scenes)?;
+            let engine = b.engine(&field, &s.engine, &s.binary)?;
             let kw = s.keyword.get_ref();
             if !KEYWORDS.iter().any(|(k, _)| k == kw) {
                 let allowed = KEYWORDS
@@ -1469,7 +1475,7 @@ impl Experiment {
                         }
                     }
                     let base = s.label.get_ref().clone();
-                    let entry = ConfigEntry::new(
+                    let mut entry = ConfigEntry::new(
                         format!("{base}/{text}"),
                         method,
                         Some(SweepPoint {
@@ -1480,6 +1486,7 @@ impl Experiment {
                         }),
                         scenes_on.clone(),
                     );
+                    entry.set_engine(engine.clone());
                     check_label(&s.label, &format!("{field}.label"), &configs, &entry)?;
                     configs.push(entry);
                 }
