@@ -227,4 +227,35 @@ mod tests {
         assert_eq!(pow2(-1074), f64::from_bits(1));
         assert_eq!(pow2(3), 8.0);
     }
+
+    /// Far past the f64 range, e^{−τ} and x·e^{−τ} stay accurate to a
+    /// few ulps: both fold the exponent's k·ln 2 back in two parts, so a
+    /// wrong low part (about 1.9e-10 per unit of k) would cost 4e-7 of
+    /// relative accuracy at k = 1000.
+    #[test]
+    fn exponentials_past_the_f64_range_keep_their_precision() {
+        let f = |_: f64| 0.0;
+        let mut l = super::super::Lookups::new(&f, super::super::Budget::default());
+        let ln2 = std::f64::consts::LN_2;
+        let mut checked = 0;
+        for (e, rest) in [(1000i64, 0.5f64), (1500, 2.25), (2000, 7.0)] {
+            // 2^e · e^{−(e·ln 2 + rest)} = e^{−rest}.
+            let x = Ext { m: 1.0, e };
+            let tau = e as f64 * ln2 + rest;
+            let got = x.times_exp_neg(&mut l, tau, (-tau).exp());
+            let want = (-rest).exp();
+            // τ itself carries ulp(τ) ≈ 2e-13 of rounding at τ ≈ 1400.
+            let tol = 4.0 * f64::EPSILON * tau;
+            assert!(
+                ((got - want) / want).abs() <= tol,
+                "2^{e}·e^-{tau}: {got} vs {want}"
+            );
+            // e^{−τ} as an Ext: ln of its mantissa plus its exponent's.
+            let big = Ext::exp_neg(&mut l, tau);
+            let folded = big.m.ln() + big.e as f64 * ln2;
+            assert!((folded + tau).abs() <= tol, "exp_neg({tau}): ln {folded}");
+            checked += 1;
+        }
+        assert_eq!(checked, 3);
+    }
 }
