@@ -501,3 +501,64 @@ fn the_sample_budget_caps_the_whole_ray_estimators() {
         }
     }
 }
+
+/// The equiangular sampler matches its light's fall-off along the ray:
+/// for an inverse-square light pdf(t)·d(t)² is constant, and for
+/// `fade_power 2` (attenuation 2/(1 + d²/fd²), so ∝ 1/(d² + fd²))
+/// pdf(t)·(d(t)² + fd²) is constant, d(t) the distance from the light to
+/// the ray's point at t. A light off the ray at distance 1.3 with
+/// fade_distance 2.5 (fd² far from 1, so a d² that multiplied fd² instead
+/// of adding it would show). Deterministic, to 1e-9 relative.
+#[test]
+fn the_equiangular_pdf_follows_the_lights_fall_off() {
+    let box_with = |light: &str| {
+        scene_from(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, -5]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, -1]
+            max = [2, 2, 3]
+            [[media]]
+            scattering = {{ type = 1, color = 0.2 }}
+            [[lights]]
+            type = "point"
+            location = [1.3, 0, 0.4]
+            {light}
+            "#
+        ))
+    };
+    let mut checked = 0;
+    for (light, fd2) in [
+        ("inverse_square = true", 0.0),
+        ("fade_distance = 2.5\nfade_power = 2", 6.25),
+    ] {
+        let s = box_with(light);
+        let seg = s.segment(2e10).unwrap();
+        let l = &s.lights[0];
+        let eq = Distance::for_light(l, &seg.ray);
+        assert!(
+            matches!(eq, Distance::Equiangular { .. }),
+            "{light}: {eq:?}"
+        );
+        let (a, b) = (0.0, seg.depth);
+        let shape = |t: f64| {
+            let p = seg.ray.at(t);
+            let d2 = (l.location - p).dot(l.location - p);
+            eq.pdf(a, b, t) * (d2 + fd2)
+        };
+        let c = shape(a);
+        for k in 1..=32 {
+            let t = a + (b - a) * k as f64 / 32.0;
+            assert!(
+                (shape(t) - c).abs() <= 1e-9 * c,
+                "{light}: pdf·(d² + fd²) {} at t = {t}, {c} at 0",
+                shape(t)
+            );
+            checked += 1;
+        }
+    }
+    assert_eq!(checked, 64);
+}
