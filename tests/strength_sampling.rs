@@ -205,7 +205,14 @@ fn bare_work_records_method_3_sub_intervals_only() {
 fn base_samples_counts_the_minimum_passes_and_bounds_the_budget() {
     use mediabench::sampling::{MethodConfig, Plan, Seeded};
     let scene = mediabench::scene::catalogue::get("grad").unwrap().unwrap();
-    let cases: [(ProfileId, &[(&str, &str)], u64, bool); 5] = [
+    // (profile, settings, samples per interval, whether nothing adapts)
+    type Case = (
+        ProfileId,
+        &'static [(&'static str, &'static str)],
+        u64,
+        bool,
+    );
+    let cases: [Case; 5] = [
         (
             ProfileId::Pov38,
             &[("method", "1"), ("samples", "3,9")],
