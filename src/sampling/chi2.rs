@@ -422,7 +422,7 @@ mod pov {
 
     /// Regularised upper incomplete gamma Q(a, x) (§5), by its continued
     /// fraction.
-    fn igamc(a: f64, x: f64) -> f64 {
+    pub(super) fn igamc(a: f64, x: f64) -> f64 {
         if x <= 0.0 || a <= 0.0 {
             return 1.0;
         }
@@ -834,6 +834,42 @@ mod tests {
                 "a = {a}, x = {x}: {pov} vs {exact}"
             );
         }
+    }
+
+    /// POV-Ray's Q(a, x) on both of its paths: the continued fraction
+    /// (x ≥ 1 and x ≥ a) and 1 − P by the power series (x < 1 or x < a),
+    /// including a < x < 1, where P's own switch back to Q must not fire
+    /// (it would recurse without end). Both paths carry the prefactor
+    /// xᵃe⁻ˣ/Γ(a) with POV-Ray's lgam, off by Δ(a) = lgam_pov(a) − ln Γ(a)
+    /// (docs/chdtri.md §7; 0.0396 at a = 0.5, df = 1), so the exact values
+    /// are Q·e^{−Δ} on the fraction's path and 1 − P·e^{−Δ} on the
+    /// series'. Against statrs to 1e-12 relative.
+    #[test]
+    fn upper_gamma_on_both_paths() {
+        let mut checked = 0;
+        for &(a, x) in &[
+            (0.5, 0.7),
+            (0.5, 0.2),
+            (0.25, 0.9),
+            (3.0, 2.0),
+            (3.0, 0.5),
+            (0.5, 3.0),
+            (4.0, 6.0),
+        ] {
+            let shrink = (-(lgam_pov(a) - ln_gamma(a))).exp();
+            let want = if x < 1.0 || x < a {
+                1.0 - gamma_lr(a, x) * shrink
+            } else {
+                gamma_ur(a, x) * shrink
+            };
+            let ours = pov::igamc(a, x);
+            assert!(
+                ((ours - want) / want).abs() < 1e-12,
+                "Q({a}, {x}): {ours} vs {want}"
+            );
+            checked += 1;
+        }
+        assert_eq!(checked, 7);
     }
 
     /// With Cephes' own table, lgam(0.5) is ln √π; POV-Ray's table makes it
