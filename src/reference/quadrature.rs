@@ -1263,25 +1263,7 @@ mod tests {
     /// A box [-2, 2]² × [-1, 1.5] crossed along z through x = y = 0, with
     /// absorption SIGMA and emission 1 in the density `density` (TOML).
     fn run(density: &str) -> Reference {
-        let text = format!(
-            r#"
-            [ray]
-            origin = [0, 0, -5]
-            direction = [0, 0, 1]
-            [container]
-            shape = "box"
-            min = [-2, -2, -1]
-            max = [2, 2, 1.5]
-            [[media]]
-            absorption = [{}, {}, {}]
-            emission = 1
-            [[media.density]]
-            {density}
-            "#,
-            SIGMA[0], SIGMA[1], SIGMA[2]
-        );
-        let scene = crate::scene::format::parse_scene("<test>", &text, "t").unwrap();
-        let model = Model::new(&scene, &Physics::default()).unwrap();
+        let model = model(SIGMA, Some(density));
         Quadrature::new(&model, Settings::default()).run()
     }
 
@@ -1314,7 +1296,8 @@ mod tests {
         }
     }
 
-    /// The model of `run`'s scene, for the tests that look inside one pass.
+    /// The box of `run` with absorption `sigma`, emission 1 and the
+    /// density `density` (TOML), if any.
     fn model(sigma: [f64; 3], density: Option<&str>) -> Model {
         let media = match density {
             Some(d) => format!("[[media.density]]\n{d}"),
