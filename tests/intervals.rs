@@ -147,3 +147,90 @@ fn the_36_lit_interval_bug_keeps_missed_cones() {
     assert!(segs[0].lit && segs[0].s0 == 0.0 && segs[0].s1 == 0.0);
     assert!(!segs[1].lit);
 }
+
+/// The spot cone interval against a per-point cone test, on rays in
+/// general position (oblique to the axis, from inside and outside the
+/// cone, towards and away from it): the catalogue's spot rays cross the
+/// axis at right angles, where the quadric's leading coefficient is 1 and
+/// several wrong forms agree with the right one. A point p is lit when
+/// it lies in the forward nappe, (p − L)·axis ≥ |p − L|·cos(falloff);
+/// every lit grid point along t ∈ [0, 20] farther than 1e-6 from the
+/// interval's ends must lie inside it. The interval may be wider than
+/// the lit part (POV-Ray's test keeps [t₁, ∞) where the line leaves the
+/// forward nappe for the backward one behind its start, and every sample
+/// still tests the cone itself), so only that direction is asserted.
+/// Fixed seed; deterministic.
+#[test]
+fn the_spot_interval_is_the_forward_nappe_on_oblique_rays() {
+    use mediabench::sampling::intervals::spot_interval;
+    use mediabench::sampling::{Seeded, Uniform};
+    use mediabench::scene::light::PreparedLight;
+    let mut u = Seeded::new(41);
+    let mut r = |lo: f64, hi: f64| lo + (hi - lo) * u.next();
+    let (mut checked, mut lit_points, mut rays_lit) = (0, 0, 0);
+    for case in 0..300 {
+        let (ox, oy, oz) = (r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
+        let (dx, dy, dz) = (r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
+        let falloff = r(10.0, 60.0);
+        let text = format!(
+            r#"
+            [ray]
+            origin = [{ox}, {oy}, {oz}]
+            direction = [{dx}, {dy}, {dz}]
+            [container]
+            shape = "box"
+            min = [-50, -50, -50]
+            max = [50, 50, 50]
+            [[media]]
+            absorption = 0.1
+            [[lights]]
+            type = "spot"
+            location = [0.3, -0.2, 0.1]
+            point_at = [1.0, 2.0, 0.5]
+            radius = {}
+            falloff = {falloff}
+            "#,
+            0.5 * falloff
+        );
+        let s = common::scene_from(&text);
+        let ray = s.segment(2e10).unwrap().ray;
+        let light = PreparedLight::new(s.lights[0].clone());
+        let cos_f = (falloff.to_radians()).cos();
+        let iv = spot_interval(&ray, &light);
+        let mut any = false;
+        for k in 0..=400 {
+            let t = 20.0 * k as f64 / 400.0;
+            let v = ray.at(t) - light.light.location;
+            let lit = v.dot(light.axis) >= v.length() * cos_f;
+            let inside = match iv {
+                Some((a, b)) => {
+                    if (t - a).abs() < 1e-6 || (t - b).abs() < 1e-6 {
+                        continue;
+                    }
+                    t > a && t < b
+                }
+                None => false,
+            };
+            if lit {
+                assert!(
+                    inside,
+                    "case {case}, t {t}: lit, outside the interval {iv:?} (falloff {falloff})"
+                );
+            }
+            checked += 1;
+            if lit {
+                lit_points += 1;
+                any = true;
+            }
+        }
+        if any {
+            rays_lit += 1;
+        }
+    }
+    // Enough of both kinds to see: many rays cross the cone, many miss it.
+    assert!(
+        checked > 100_000 && lit_points > 5_000,
+        "{checked} {lit_points}"
+    );
+    assert!((30..270).contains(&rays_lit), "{rays_lit} of 300 rays lit");
+}
