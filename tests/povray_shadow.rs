@@ -106,3 +106,55 @@ fn the_matched_scheme_spends_about_the_tracking_lookups() {
         assert!(close(value, (-rule_depth(a, b, k)).exp()), "μ̄ {mu}");
     }
 }
+
+/// A stream that always gives 0.5: POV-Ray's jitter term (u − 0.5)·jitter
+/// is then 0 at every point.
+struct Half;
+
+impl mediabench::sampling::Uniform for Half {
+    fn next(&mut self) -> f64 {
+        0.5
+    }
+}
+
+#[test]
+fn jitter_moves_the_points_about_the_same_scheme() {
+    // With jitter 1 and every draw 0.5, each point's offset is 0, so the
+    // jittered path must look up the same points and give the same value
+    // as jitter 0 (which takes a path of its own, without draws).
+    let (a, b) = (1.0, 3.0);
+    let (v0, n0, at0) = run(&PovrayShadow::defaults(), a, b, 9.0);
+    let jittered = PovrayShadow {
+        samples: Samples::Fixed(10),
+        jitter: 1.0,
+    };
+    let at = RefCell::new(Vec::new());
+    let sigma = |t: f64| {
+        at.borrow_mut().push(t);
+        t * t
+    };
+    let majorant = [Piece {
+        t0: a,
+        t1: b,
+        mu: 9.0,
+    }];
+    let minorant = [Piece {
+        t0: a,
+        t1: b,
+        mu: 0.0,
+    }];
+    let p = Problem {
+        a,
+        b,
+        sigma: &sigma,
+        majorant: &majorant,
+        minorant: &minorant,
+    };
+    let e = jittered.estimate(&p, &mut Half, Budget::default());
+    assert_eq!(e.lookups, n0);
+    let at = at.into_inner();
+    for (x, y) in at.iter().zip(&at0) {
+        assert!((x - y).abs() <= 1e-14, "jittered {at:?}, plain {at0:?}");
+    }
+    assert!(close(e.value, v0), "{} vs {v0}", e.value);
+}
