@@ -16,6 +16,17 @@ use std::cell::RefCell;
 /// The scheme's value on σ_t = t² over [a, b] with K sub-intervals, and
 /// the points it looks up, in order of the lookups.
 fn run(est: &PovrayShadow, a: f64, b: f64, mu: f64) -> (f64, u64, Vec<f64>) {
+    run_with(est, a, b, mu, &mut Seeded::new(1))
+}
+
+/// [`run`] with the stream `u`.
+fn run_with(
+    est: &PovrayShadow,
+    a: f64,
+    b: f64,
+    mu: f64,
+    u: &mut dyn mediabench::sampling::Uniform,
+) -> (f64, u64, Vec<f64>) {
     let at = RefCell::new(Vec::new());
     let sigma = |t: f64| {
         at.borrow_mut().push(t);
@@ -34,7 +45,7 @@ fn run(est: &PovrayShadow, a: f64, b: f64, mu: f64) -> (f64, u64, Vec<f64>) {
         majorant: &majorant,
         minorant: &minorant,
     };
-    let e = est.estimate(&p, &mut Seeded::new(1), Budget::default());
+    let e = est.estimate(&p, u, Budget::default());
     assert!(!e.budget_hit);
     (e.value, e.lookups, at.into_inner())
 }
@@ -128,33 +139,10 @@ fn jitter_moves_the_points_about_the_same_scheme() {
         samples: Samples::Fixed(10),
         jitter: 1.0,
     };
-    let at = RefCell::new(Vec::new());
-    let sigma = |t: f64| {
-        at.borrow_mut().push(t);
-        t * t
-    };
-    let majorant = [Piece {
-        t0: a,
-        t1: b,
-        mu: 9.0,
-    }];
-    let minorant = [Piece {
-        t0: a,
-        t1: b,
-        mu: 0.0,
-    }];
-    let p = Problem {
-        a,
-        b,
-        sigma: &sigma,
-        majorant: &majorant,
-        minorant: &minorant,
-    };
-    let e = jittered.estimate(&p, &mut Half, Budget::default());
-    assert_eq!(e.lookups, n0);
-    let at = at.into_inner();
+    let (v, n, at) = run_with(&jittered, a, b, 9.0, &mut Half);
+    assert_eq!(n, n0);
     for (x, y) in at.iter().zip(&at0) {
         assert!((x - y).abs() <= 1e-14, "jittered {at:?}, plain {at0:?}");
     }
-    assert!(close(e.value, v0), "{} vs {v0}", e.value);
+    assert!(close(v, v0), "{v} vs {v0}");
 }
