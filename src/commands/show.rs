@@ -65,6 +65,12 @@ pub fn run(a: ShowArgs) -> Result<u8> {
             s.s1
         );
     }
+    if plan.unseen() {
+        println!(
+            "unseen       POV-Ray's intersection tests do not take the container's entry or exit \
+             (min_isect_depth, docs/povray-media.md §2.1): no interior media, no draws"
+        );
+    }
     println!("intervals    {}", plan.intervals().len());
     for i in plan.intervals() {
         println!(

@@ -457,6 +457,14 @@ impl Plan {
     pub fn depth(&self) -> f64 {
         with_plan!(self, p => p.depth)
     }
+
+    /// True when POV-Ray's intersection tests do not see the container
+    /// under `min_isect_depth` (docs/povray-media.md §2.1): the plan has
+    /// no intervals and every estimate is radiance 0, transmittance 1,
+    /// with no draw.
+    pub fn unseen(&self) -> bool {
+        with_plan!(self, p => p.unseen)
+    }
 }
 
 /// Why a plan could not be built.
@@ -473,6 +481,19 @@ pub enum PlanError {
 fn run<T: Channel, U: Uniform>(plan: &PlanT<T>, rng: U, buf: &mut Buffers<T>) -> Estimate {
     let mut ivs = std::mem::take(&mut buf.view);
     ivs.clear();
+    if plan.unseen {
+        // POV-Ray does not see the container (`min_isect_depth`): no
+        // interior media on the ray, whatever the method.
+        buf.view = ivs;
+        buf.stop_events.clear();
+        buf.positions.clear();
+        buf.whole = None;
+        return Estimate {
+            radiance: [0.0; 3],
+            transmittance: [1.0; 3],
+            counters: Counters::default(),
+        };
+    }
     ivs.extend(
         plan.intervals
             .iter()

@@ -129,6 +129,10 @@ pub struct PlanT<T> {
     /// What a whole-ray estimator needs (majorants, transmittance
     /// estimators); `None` for POV-Ray's methods.
     pub(crate) modern: Option<Box<super::modern::ModernC>>,
+    /// POV-Ray's intersection tests do not see the container
+    /// (`min_isect_depth`): the plan has no intervals, and every estimate
+    /// is radiance 0, transmittance 1, without a draw.
+    pub(crate) unseen: bool,
 }
 
 impl<T> PlanT<T> {
@@ -272,19 +276,31 @@ impl<T: Channel> PlanT<T> {
                 index,
             })
             .collect();
-        let layout = lit_segments(&segment.ray, segment.depth, &roles, &sw);
+        // Under `min_isect_depth`, a container whose entry or exit POV-Ray's
+        // intersection tests do not take leaves the ray without interior
+        // media: no lit segments, no intervals, nothing to evaluate (§2.1).
+        let unseen = sw
+            .min_isect_depth
+            .is_some_and(|m| !scene.povray_sees(&segment, m));
+        let layout = if unseen {
+            LitLayout::default()
+        } else {
+            lit_segments(&segment.ray, segment.depth, &roles, &sw)
+        };
         let mut intervals = Vec::new();
-        sampling_intervals(
-            &layout.segments,
-            segment.depth,
-            SplitSettings {
-                intervals: control.intervals,
-                ratio: control.ratio,
-                is_constant: scene.media[ctrl].is_constant(),
-            },
-            &sw,
-            &mut intervals,
-        )?;
+        if !unseen {
+            sampling_intervals(
+                &layout.segments,
+                segment.depth,
+                SplitSettings {
+                    intervals: control.intervals,
+                    ratio: control.ratio,
+                    is_constant: scene.media[ctrl].is_constant(),
+                },
+                &sw,
+                &mut intervals,
+            )?;
+        }
 
         let stop = if control.samples_max > control.samples_min {
             Some(StopRule::new(
@@ -306,11 +322,15 @@ impl<T: Channel> PlanT<T> {
             PhaseMix::Average | PhaseMix::Weighted => media.len() as f64,
             PhaseMix::PerList => lists as f64,
         };
-        let work = Work {
-            emission: uses_emission,
-            light_loop: uses_scattering && !layout.windows.is_empty(),
-            shadow_media: uses_extinction,
-            lit_intervals: layout.cone_tests > 0,
+        let work = if unseen {
+            Work::default()
+        } else {
+            Work {
+                emission: uses_emission,
+                light_loop: uses_scattering && !layout.windows.is_empty(),
+                shadow_media: uses_extinction,
+                lit_intervals: layout.cone_tests > 0,
+            }
         };
         let modern = if control.method.whole_ray() {
             Some(Box::new(super::modern::ModernC::new(
@@ -325,6 +345,7 @@ impl<T: Channel> PlanT<T> {
             None
         };
         Ok(PlanT {
+            unseen,
             modern,
             ray: segment.ray,
             depth: segment.depth,

@@ -106,6 +106,7 @@ impl ProfileId {
             shadowless_scatter: false,
             phase_mix: PhaseMix::Average,
             sky_depth: SKY_DEPTH_37,
+            min_isect_depth: Some(MIN_ISECT_DEPTH),
             view_transmittance: "ratio",
             shadow_transmittance: "ratio",
         };
@@ -120,6 +121,7 @@ impl ProfileId {
             aa_threshold_first_chain: true,
             phase_mix: PhaseMix::PerList,
             sky_depth: SKY_DEPTH_36,
+            min_isect_depth: Some(0.0),
             ..pov38
         };
         match self {
@@ -134,6 +136,7 @@ impl ProfileId {
                 method3_adapt_min: 3,
                 lit_interval_bug: false,
                 too_few_intervals_error: true,
+                min_isect_depth: None,
                 ..pov361
             },
             ProfileId::Corrected => Switches {
@@ -145,6 +148,7 @@ impl ProfileId {
                 method3: Method3Variant::Shared,
                 float32: false,
                 stable_numerics: true,
+                min_isect_depth: None,
                 ..pov38
             },
         }
@@ -309,6 +313,9 @@ impl From<PovVersion> for String {
 }
 
 pub use crate::scene::geometry::SKY_DEPTH_37;
+/// The tracer's minimum intersection depth in POV-Ray 3.7 and later
+/// (`MIN_ISECT_DEPTH`): an intersection nearer the ray's origin is skipped.
+pub const MIN_ISECT_DEPTH: f64 = 1.0e-4;
 /// The hit distance of a sky ray in POV-Ray 3.6 (`Max_Distance`).
 pub const SKY_DEPTH_36: f64 = 1.0e7;
 
@@ -411,6 +418,13 @@ pub struct Switches {
     pub shadowless_scatter: bool,
     pub phase_mix: PhaseMix,
     pub sky_depth: f64,
+    /// POV-Ray's intersection tolerances (docs/povray-media.md §2.1):
+    /// `Some(m)` applies the box's and sphere's own tolerances and the
+    /// tracer's minimum intersection depth `m` (3.7 and 3.8:
+    /// `MIN_ISECT_DEPTH`, 1e-4; 3.6: none, 0); a container POV-Ray then
+    /// does not see gives a plan with no intervals: no draws, radiance 0,
+    /// transmittance 1. `None`: every segment is seen.
+    pub min_isect_depth: Option<f64>,
     /// The transmittance estimator (a `transmittance::REGISTRY` name) the
     /// whole-ray estimators use for T(0, t) along the view ray.
     pub view_transmittance: &'static str,
@@ -473,6 +487,7 @@ pub const SWITCHES: &[SwitchInfo] = &[
     SwitchInfo { name: "view_transmittance", kind: SwitchKind::Estimator, spec: "docs/radiance.md", values: "a transmittance estimator (docs/transmittance.md)", meaning: "the transmittance estimator of T(0,t) on the view ray for the whole-ray estimators (methods 4 to 8); POV-Ray's methods ignore it" },
     SwitchInfo { name: "shadow_transmittance", kind: SwitchKind::Estimator, spec: "docs/radiance.md", values: "a transmittance estimator (docs/transmittance.md)", meaning: "the transmittance estimator of shadow rays for the whole-ray estimators (methods 4 to 8); POV-Ray's methods ignore it" },
     SwitchInfo { name: "sky_depth", kind: SwitchKind::Physics, spec: "§2.1", values: "number > 0", meaning: "hit distance of a sky ray: 2e10 in 3.7+, 1e7 in 3.6" },
+    SwitchInfo { name: "min_isect_depth", kind: SwitchKind::Estimator, spec: "§2.1", values: "off | depth >= 0", meaning: "POV-Ray's intersection tolerances: the tracer takes no intersection nearer than this depth (3.7+: 1e-4; 3.6: 0), a box none whose far depth is below 1e-6, a sphere no depth at or below 1e-6 and nothing when its half chord squared is at most 1e-10. A ray whose container entry (from outside) or exit is not taken sees no interior media: no intervals, no draws, radiance 0, transmittance 1 (the truth keeps the medium). off: every segment is seen" },
 ];
 
 /// A switch name or value that could not be applied.
@@ -584,6 +599,15 @@ impl Switches {
             }
             "method3_per_sample" => self.method3_per_sample = b()?,
             "shadowless_scatter" => self.shadowless_scatter = b()?,
+            "min_isect_depth" => {
+                self.min_isect_depth = match value {
+                    "off" => None,
+                    v => match v.parse::<f64>() {
+                        Ok(d) if d.is_finite() && d >= 0.0 => Some(d),
+                        _ => return Err(bad()),
+                    },
+                }
+            }
             "phase_mix" => {
                 self.phase_mix = match value {
                     "average" => PhaseMix::Average,
@@ -661,6 +685,10 @@ impl Switches {
             },
             "method3_per_sample" => self.method3_per_sample.to_string(),
             "shadowless_scatter" => self.shadowless_scatter.to_string(),
+            "min_isect_depth" => match self.min_isect_depth {
+                None => "off".into(),
+                Some(d) => format!("{d:e}"),
+            },
             "phase_mix" => match self.phase_mix {
                 PhaseMix::Average => "average".into(),
                 PhaseMix::PerList => "per-list".into(),

@@ -138,6 +138,16 @@ pub enum Container {
 /// (`SMALL_TOLERANCE` and `SHADOW_TOLERANCE`, both 1e-3).
 pub const SHADOW_TOLERANCE: f64 = 1.0e-3;
 
+/// POV-Ray's `DEPTH_TOLERANCE` for boxes, spheres and planes (1e-6, the
+/// same in 3.6.1, 3.7.0 and 3.8): an intersection this close to a ray's
+/// origin is not reported (docs/povray-media.md §2.1).
+pub const DEPTH_TOLERANCE: f64 = 1.0e-6;
+
+/// POV-Ray's `EPSILON` (1e-10): a sphere whose half chord squared is at
+/// most this is missed, and so is one behind or beside a ray from outside
+/// whose closest approach lies less than this ahead.
+pub const POV_EPSILON: f64 = 1.0e-10;
+
 /// The hit distance of a sky ray in POV-Ray 3.7 and later (`BOUND_HUGE`):
 /// the length of the ray when it leaves every object.
 pub const SKY_DEPTH_37: f64 = 2.0e10;
@@ -196,6 +206,56 @@ impl Container {
                 .map(|(_, t1)| t1)
                 .filter(|&t| t > 0.0),
         }
+    }
+
+    /// Whether POV-Ray's intersection test of this box or sphere, for a
+    /// ray from `origin` along unit `dir` whose far intersection (the exit)
+    /// lies at `far`, reports that exit (docs/povray-media.md §2.1). A box
+    /// reports nothing when its far depth is below [`DEPTH_TOLERANCE`]; a
+    /// sphere drops each depth at or below it, and is missed altogether
+    /// when its half chord squared is at most [`POV_EPSILON`] or when the
+    /// origin is outside (or on) it and the closest approach lies less than
+    /// [`POV_EPSILON`] ahead. Atmospheres have no surface: always true.
+    pub fn reports_exit(&self, origin: Vec3, dir: Vec3, far: f64) -> bool {
+        match self {
+            Container::Box { .. } => far >= DEPTH_TOLERANCE,
+            Container::Sphere { .. } => self.sphere_hit(origin, dir) && far > DEPTH_TOLERANCE,
+            Container::Atmosphere { .. } => true,
+        }
+    }
+
+    /// Whether POV-Ray's intersection test of this box or sphere reports
+    /// the entry at `near` of a ray that starts outside it: the entry must
+    /// lie beyond [`DEPTH_TOLERANCE`], and a sphere must be hit at all (see
+    /// [`Container::reports_exit`]). Atmospheres: always true.
+    pub fn reports_entry(&self, ray: &Ray, near: f64) -> bool {
+        match self {
+            Container::Box { .. } => near > DEPTH_TOLERANCE,
+            Container::Sphere { .. } => {
+                self.sphere_hit(ray.origin, ray.direction) && near > DEPTH_TOLERANCE
+            }
+            Container::Atmosphere { .. } => true,
+        }
+    }
+
+    /// POV-Ray's sphere test before any depth is looked at: false when
+    /// the origin is outside or on the sphere and the closest approach is
+    /// less than [`POV_EPSILON`] ahead, or when the half chord squared is
+    /// at most [`POV_EPSILON`]. The half chord squared is the
+    /// discriminant [`Container::clip`] computes, to the bit. True for
+    /// other shapes.
+    fn sphere_hit(&self, origin: Vec3, dir: Vec3) -> bool {
+        let Container::Sphere { center, radius } = self else {
+            return true;
+        };
+        let oc = origin - *center;
+        let b = oc.dot(dir);
+        let oc2 = oc.dot(oc);
+        let r2 = radius * radius;
+        if oc2 >= r2 && -b < POV_EPSILON {
+            return false;
+        }
+        b * b - (oc2 - r2) > POV_EPSILON
     }
 
     /// True when the container is atmospheric media.

@@ -101,6 +101,32 @@ impl Scene {
         })
     }
 
+    /// Whether POV-Ray's intersection tests find the media segment `seg`
+    /// of this scene's box or sphere (docs/povray-media.md §2.1), with the
+    /// tracer taking no intersection nearer than `min_depth` to a ray's
+    /// origin (`MIN_ISECT_DEPTH` in 3.7 and later). A ray that starts
+    /// outside must have its entry reported by the shape
+    /// ([`Container::reports_entry`]) and taken (entry ≥ `min_depth`);
+    /// then the ray continued from the entry point (or the ray itself, when
+    /// it starts inside) must have its exit reported
+    /// ([`Container::reports_exit`]) and taken (depth ≥ `min_depth`). When
+    /// the entry is skipped, POV-Ray's first hit is the exit, crossed as
+    /// if entering, with no interior media on the way; when the exit is
+    /// skipped, the ray takes the sky, and interior media are integrated
+    /// only up to a surface hit. Either way the ray has no interior media.
+    /// Atmospheres are always seen here (a depth whose plane POV-Ray skips
+    /// is not modelled).
+    pub fn povray_sees(&self, seg: &MediaSegment, min_depth: f64) -> bool {
+        let c = &self.container;
+        if c.is_atmosphere() {
+            return true;
+        }
+        if seg.entry > 0.0 && !(c.reports_entry(&self.ray, seg.entry) && seg.entry >= min_depth) {
+            return false;
+        }
+        c.reports_exit(seg.ray.origin, seg.ray.direction, seg.depth) && seg.depth >= min_depth
+    }
+
     /// What this scene needs evaluated; see [`Needs`].
     pub fn needs(&self) -> Needs {
         Needs::of(self)
