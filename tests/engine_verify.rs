@@ -151,3 +151,67 @@ fn verify_refuses_a_render_that_clips_as_run_does() {
     );
     let _ = std::fs::remove_dir_all(&dir);
 }
+
+/// POV-Ray's intersection tolerances (docs/povray-media.md §2.1, the
+/// `min_isect_depth` switch), against the installed binary: `tiny` (a box
+/// 1e-9 deep) at methods 1, 2 and 3, and the 1e-4 pairs of
+/// tests/fixtures/depth-tolerance (box and sphere, entry and exit, just
+/// under and just over 3.7's minimum intersection depth) at method 1.
+/// Every cell is bit-exact, draw counts included; POV-Ray takes no draw
+/// for tiny and the `-under` halves and draws for the `-over` halves, so
+/// both sides of the threshold are rendered.
+#[test]
+fn containers_within_the_intersection_tolerance_render_no_media_as_the_model_says() {
+    let Some(_) =
+        povray("containers_within_the_intersection_tolerance_render_no_media_as_the_model_says")
+    else {
+        return;
+    };
+    let dir = common::scratch("engine-verify", "tolerance");
+    let fixtures = common::fixture("depth-tolerance");
+    let mut files: Vec<String> = std::fs::read_dir(&fixtures)
+        .unwrap()
+        .map(|e| e.unwrap().path().display().to_string())
+        .filter(|p| p.ends_with(".toml"))
+        .collect();
+    files.sort();
+    assert_eq!(files.len(), 8);
+    let mut rows = Vec::new();
+    for (scenes, methods) in [(vec!["tiny".to_string()], "1,2,3"), (files, "1")] {
+        let out_dir = dir.join(format!("v{}", rows.len()));
+        let o = out_dir.display().to_string();
+        let mut args: Vec<&str> = vec!["verify"];
+        args.extend(scenes.iter().map(|s| s.as_str()));
+        args.extend(["--methods", methods, "--out", &o]);
+        let out = common::mediabench(&args, &dir);
+        assert_eq!(
+            out.status.code(),
+            Some(0),
+            "{}{}",
+            String::from_utf8_lossy(&out.stdout),
+            String::from_utf8_lossy(&out.stderr)
+        );
+        let text = std::fs::read_to_string(out_dir.join("verify.csv")).unwrap();
+        let mut rdr = csv::Reader::from_reader(text.as_bytes());
+        let h = rdr.headers().unwrap().clone();
+        for r in rdr.records() {
+            let r = r.unwrap();
+            let col = |k: &str| r[h.iter().position(|x| x == k).unwrap()].to_string();
+            rows.push((
+                col("scene"),
+                col("method"),
+                col("status"),
+                col("draws_model"),
+                col("draws_povray"),
+            ));
+        }
+    }
+    assert_eq!(rows.len(), 3 + 8, "{rows:?}");
+    for (scene, m, status, model, pov) in &rows {
+        assert_eq!(status, "bit-exact", "{scene} m{m}: {rows:?}");
+        assert_eq!(model, pov, "{scene} m{m}");
+        let none = scene == "tiny" || scene.ends_with("-under");
+        assert_eq!(pov == "0", none, "{scene} m{m}: POV-Ray took {pov} draws");
+    }
+    let _ = std::fs::remove_dir_all(&dir);
+}
