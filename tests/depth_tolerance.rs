@@ -150,8 +150,16 @@ fn the_shapes_own_tolerances_hold_at_1e_6_and_at_a_half_chord_squared_of_1e_10()
             sphere_scene([0.0, 0.0, 1.0 - 1.1e-6], 1.0),
             false,
         ),
-        ("sphere half chord^2 5e-11", sphere_scene(graze(5e-11), r), true),
-        ("sphere half chord^2 2e-10", sphere_scene(graze(2e-10), r), false),
+        (
+            "sphere half chord^2 5e-11",
+            sphere_scene(graze(5e-11), r),
+            true,
+        ),
+        (
+            "sphere half chord^2 2e-10",
+            sphere_scene(graze(2e-10), r),
+            false,
+        ),
     ];
     for (what, scene, hidden) in &cases {
         for m in ["1", "3"] {
