@@ -687,7 +687,7 @@ impl Switches {
             "shadowless_scatter" => self.shadowless_scatter.to_string(),
             "min_isect_depth" => match self.min_isect_depth {
                 None => "off".into(),
-                Some(d) if d == 0.0 => "0".into(),
+                Some(0.0) => "0".into(),
                 Some(d) => format!("{d:e}"),
             },
             "phase_mix" => match self.phase_mix {
