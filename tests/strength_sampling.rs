@@ -23,6 +23,7 @@ fn values_of(values: &str) -> Vec<String> {
         "integer >= 1" => vec!["1".into(), "7".into(), "100000".into()],
         "number > 0" => vec!["1e7".into(), "2e10".into(), "0.5".into()],
         "off | length > 0" => vec!["off".into(), "0.5".into(), "2".into()],
+        "off | depth >= 0" => vec!["off".into(), "0".into(), "1e-4".into()],
         // The whole-ray estimators' transmittance switches take any row
         // of the transmittance registry.
         TRANSMITTANCE => mediabench::transmittance::REGISTRY
@@ -44,7 +45,7 @@ fn every_listed_value_of_every_switch_is_set_and_read_back() {
             sw.set(info.name, v)
                 .unwrap_or_else(|e| panic!("{} = {v}: {e}", info.name));
             let got = sw.get(info.name).unwrap();
-            if info.values == "number > 0" || (info.values == "off | length > 0" && v != "off") {
+            if info.values == "number > 0" || (info.values.starts_with("off | ") && v != "off") {
                 assert_eq!(got.parse::<f64>().unwrap(), v.parse::<f64>().unwrap());
             } else {
                 assert_eq!(&got, v, "switch {}", info.name);
@@ -79,8 +80,9 @@ fn bad_values_are_refused_with_the_allowed_list() {
     for info in SWITCHES {
         let mut sw = base();
         for bad in ["", "maybe", "-1", "0"] {
-            // 0 is a valid boolean ("off"), so skip it there.
-            if bad == "0" && info.values == "true | false" {
+            // 0 is a valid boolean ("off") and a valid depth, so skip it
+            // there.
+            if bad == "0" && (info.values == "true | false" || info.values == "off | depth >= 0") {
                 continue;
             }
             let err = sw
