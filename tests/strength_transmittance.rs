@@ -254,3 +254,101 @@ fn reciprocals_inside_and_beyond_the_table() {
         assert_eq!(recip(i), 1.0 / i as f64, "1/{i}");
     }
 }
+
+/// The smallest n with P(N ≤ n) ≥ `level` for N ~ Poisson(τ), summed in
+/// log space (ln p_k = −τ + k·ln τ − ln k!), an independent route from
+/// the estimator's product recursion; also the CDF just below and at n.
+fn poisson_quantile(tau: f64, level: f64) -> (u64, f64, f64) {
+    let mut ln_fact = 0.0;
+    let mut cdf = (-tau).exp();
+    let mut below = 0.0;
+    let mut k = 0u64;
+    while cdf < level {
+        below = cdf;
+        k += 1;
+        ln_fact += (k as f64).ln();
+        cdf += (-tau + k as f64 * tau.ln() - ln_fact).exp();
+    }
+    (k, below, cdf)
+}
+
+#[test]
+fn the_cmf_series_takes_the_poisson_quantile_of_orders_before_its_roulette() {
+    // pseries_cdf takes every order i ≤ n whose Poisson(τ̄) CDF is below
+    // its level (0.99) deterministically, then continues by roulette with
+    // survival min(1, τ̄/i). So every estimate makes at least n lookups,
+    // and one whose roulette stops at once (probability 1 − τ̄/(n + 1),
+    // 7.6% at τ̄ = 800) exactly n. A wrong Poisson recursion leaves the
+    // estimate unbiased (the roulette makes up the missing orders) but
+    // moves n: at τ̄ = 800 (past 708, where e^{−τ̄} underflows and the
+    // recursion runs in extended range) a product τ̄·i in place of τ̄/i
+    // stops after a few orders, and the roulette (certain up to i = τ̄)
+    // then ends below n in 93% of estimates. Deterministic given the
+    // seeds; 100 estimates see the minimum with probability
+    // 1 − 0.924^100 > 0.9996 at τ̄ = 800.
+    let est = (transmittance::entry("pseries_cdf").unwrap().make)();
+    for tau in [3.5f64, 30.0, 700.25, 800.0, 2000.0] {
+        let (n, below, at) = poisson_quantile(tau, 0.99);
+        // The quantile is not within the log-space sum's rounding of the
+        // level.
+        assert!(below < 0.99 - 1e-9 && at > 0.99 + 1e-9, "τ̄ {tau}: {below} {at}");
+        // σ_t = τ̄/2 on [0, 1] under the bound τ̄: every term's factor
+        // τ̄·(1 − σ_t/μ̄)/i = τ̄/(2i).
+        let majorant = Piece::constant(0.0, 1.0, tau);
+        let half = |_: f64| 0.5 * tau;
+        let p = Problem {
+            a: 0.0,
+            b: 1.0,
+            sigma: &half,
+            majorant: &majorant,
+            minorant: &[],
+        };
+        let mut fewest = u64::MAX;
+        for seed in 0..100u64 {
+            let e = est.estimate(&p, &mut Seeded::new(9100 + seed), Budget::default());
+            assert!(!e.budget_hit, "τ̄ {tau}");
+            assert!(
+                e.lookups >= n,
+                "τ̄ {tau} seed {seed}: {} lookups, the prefix is {n}",
+                e.lookups
+            );
+            fewest = fewest.min(e.lookups);
+        }
+        assert_eq!(fewest, n, "τ̄ {tau}: no estimate stopped at the prefix");
+    }
+}
+
+#[test]
+fn extended_products_keep_a_subnormal_factor_exact() {
+    // An extended number with a non-zero exponent renormalises a product
+    // whose mantissa leaves its range; a subnormal factor must then be
+    // read with its true exponent (it is scaled up by 2^64 to find it).
+    use mediabench::transmittance::extended::Ext;
+    for (e, f) in [
+        (1000i64, 3.0e-310),
+        (1060, f64::from_bits(1)),
+        (-5, 1.5e-320),
+        (2000, -2.0e-312),
+    ] {
+        let mut x = Ext { m: 1.0, e };
+        x.mul(f);
+        // 2^e·f, exact: f is a power of two times an integer below 2^52,
+        // and e is folded in through the exponent.
+        let want_ln = e as f64 * std::f64::consts::LN_2 + f.abs().ln();
+        let got_ln = x.m.abs().ln() + x.e as f64 * std::f64::consts::LN_2;
+        assert!(
+            (got_ln - want_ln).abs() <= 1e-12 * want_ln.abs().max(1.0),
+            "2^{e}·{f:e}: {x:?}"
+        );
+        assert_eq!(x.m.signum(), f.signum(), "2^{e}·{f:e}: {x:?}");
+        // Where the product is an f64, get() gives it exactly.
+        let plain = 2f64.powi(e as i32) * f;
+        if plain.is_normal() && (e as f64) < 1023.0 {
+            assert_eq!(x.get(), plain, "2^{e}·{f:e}");
+        }
+    }
+    // Back down to the plain range: 2^1074 · 2^−1074 = 1.
+    let mut x = Ext { m: 1.0, e: 1074 };
+    x.mul(f64::from_bits(1));
+    assert_eq!(x.get(), 1.0, "{x:?}");
+}
