@@ -1553,4 +1553,252 @@ mod tests {
         }
         assert!(worst > 1e-9, "the rounding was not visible: {worst:e}");
     }
+
+    /// A model from scene text (TOML).
+    fn parsed(text: &str) -> Model {
+        let scene = crate::scene::format::parse_scene("<test>", text, "t").unwrap();
+        Model::new(&scene, &Physics::default()).unwrap()
+    }
+
+    /// The z-ray of `run`'s box, [-2, 2]² × [-1, 1.5], with `rest` (media,
+    /// lights) after it.
+    fn z_box(rest: &str) -> Model {
+        parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, -5]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, -1]
+            max = [2, 2, 1.5]
+            {rest}
+            "#
+        ))
+    }
+
+    /// Asserts that the view ray's partition holds a point within 1e-9 of
+    /// the ray's crossing of each z in `zs`.
+    fn assert_breaks_at(m: &Model, q: &Quadrature, zs: &[f64], what: &str) {
+        let pts = q.partition(0.0, m.depth);
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        for &z in zs {
+            let t = (z - o.z) / d.z;
+            assert!(
+                pts.iter().any(|&p| (p - t).abs() <= 1e-9),
+                "{what}: no breakpoint at z = {z} (t = {t}) in {pts:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_cylinder_lights_partition_holds_both_edges_of_its_soft_edge() {
+        // A cylinder light along x at z = 0.5, radius 0.1, falloff 0.3,
+        // crossed at right angles by the z-ray: its light is full inside
+        // |z − 0.5| < 0.1, falls off to 0 at 0.3, and has kinks at all four
+        // crossings. They are breakpoints, so that no element straddles a
+        // kink (the rule would otherwise have to bisect onto it).
+        let m = z_box(
+            r#"
+            [[media]]
+            scattering = { type = 1, color = 1 }
+            [[lights]]
+            type = "cylinder"
+            location = [-3, 0, 0.5]
+            point_at = [0, 0, 0.5]
+            radius = 0.1
+            falloff = 0.3
+            "#,
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        assert_breaks_at(&m, &q, &[0.2, 0.4, 0.6, 0.8], "cylinder");
+    }
+
+    #[test]
+    fn a_point_lights_hints_bracket_its_closest_approach_on_both_sides() {
+        // A point light 0.05 off the z-ray at z = 0.25: its 1/d² peak has
+        // width h = 0.05 about the closest approach. The hints are tc and
+        // tc ± h/4, ±h, ±4h: on both sides, so that each flank of the peak
+        // starts with an element of its own scale.
+        let m = z_box(
+            r#"
+            [[media]]
+            scattering = { type = 1, color = 1 }
+            [[lights]]
+            type = "point"
+            location = [0.05, 0, 0.25]
+            "#,
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let mut zs = vec![0.25];
+        for k in [0.25, 1.0, 4.0] {
+            for s in [-1.0, 1.0] {
+                let z = 0.25 + s * k * 0.05;
+                zs.push(z);
+            }
+        }
+        assert_breaks_at(&m, &q, &zs, "point light");
+    }
+
+    #[test]
+    fn a_sum_over_periods_bounds_the_rounding_of_every_period() {
+        // Bands (frequency 0.5, period 2 along z) on z ∈ [Z, Z + 20], Z =
+        // 1e5: ten whole periods, so the optical depth is one period's τ
+        // times 10 (the periodic sum), and ∫ρ = 10 exactly (ρ averages 1/2
+        // over a period). At Z = 1e5 each lookup's coordinates carry ulp(Z)
+        // of rounding, which the sum repeats in every period; the bound
+        // must carry each period's error too (n·e_P), not only the
+        // rounding of the sum itself.
+        let z0 = 1.0e5;
+        let m = parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, {:?}]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, {z0:?}]
+            max = [2, 2, {:?}]
+            [[media]]
+            absorption = [{}, {}, {}]
+            [[media.density]]
+            pattern = "bands"
+            axis = [0, 0, 1]
+            frequency = 0.5
+            "#,
+            z0 - 5.0,
+            z0 + 20.0,
+            SIGMA[0],
+            SIGMA[1],
+            SIGMA[2]
+        ));
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let dens = m.line_densities(o, d);
+        let window = super::super::features::periodic_window(&dens, 0.0, m.depth, 4.0);
+        assert!(window.is_some(), "no periodic window");
+        let (t, e) = q.optical_depth(o, d, 0.0, m.depth, 1e-12);
+        let mut worst = 0.0f64;
+        for c in 0..3 {
+            let exact = SIGMA[c] * 10.0;
+            let err = (t[c] - exact).abs();
+            assert!(
+                err <= e[c],
+                "channel {c}: τ {:e} vs {exact:e}: error {err:e} above its bound {:e}",
+                t[c],
+                e[c]
+            );
+            worst = worst.max(err / exact);
+        }
+        // The rounding is well above the sum's own (4ε of τ).
+        assert!(worst > 64.0 * EPS, "the rounding was not visible: {worst:e}");
+    }
+
+    #[test]
+    fn past_an_optical_depth_of_800_leaves_are_taken_whole() {
+        // σ_t = 3000·ρ with ρ a Gaussian of width 0.3 at z = −0.5: the
+        // optical depth passes 800 on every channel before the peak, and
+        // beyond it T < e^{−800} (0 in f64) so nothing past there can
+        // change a value; the optical-depth pass then takes each piece of
+        // the partition whole instead of refining it to the tolerance (a
+        // saving: the Gaussian's tail past its last breakpoint is not
+        // resolved to 1e-12 by one fit).
+        let m = model(
+            [3000.0; 3],
+            Some(
+                r#"pattern = "gaussian"
+            width = 0.3
+            transform = [{ translate = [0, 0, -0.5] }]"#,
+            ),
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let pts = q.partition(0.0, m.depth);
+        let lv = q.tau_leaves(&pts, [0.0; 3]);
+        let tol = 0.01 * Settings::default().rel_tol;
+        let (mut dark, mut would_split) = (0, 0);
+        for (i, ch) in lv.cheb.iter().enumerate() {
+            let cum = lv.cum[i];
+            if !cum.iter().all(|&c| c > 800.0) {
+                continue;
+            }
+            dark += 1;
+            let j = pts.partition_point(|&p| p < ch.a);
+            assert!(
+                pts[j] == ch.a && pts[j + 1] == ch.b,
+                "leaf {i} [{}, {}] at τ {cum:?} is not a whole piece of {pts:?}",
+                ch.a,
+                ch.b
+            );
+            if (0..3).any(|c| ch.truncation[c] > (tol * cum[c]).max(ch.rounding[c])) {
+                would_split += 1;
+            }
+        }
+        assert!(dark >= 2, "{dark} dark leaves");
+        assert!(would_split >= 1, "no dark leaf needed refining");
+    }
+
+    #[test]
+    fn a_missed_peaks_radiance_bound_covers_it_and_no_more_than_the_trivial_bound() {
+        // Emission 1 everywhere plus emission 1000 in a Gaussian of width
+        // 1e-6 that lies between two Kronrod nodes of the element [0.15,
+        // 2.35] (w = 2.2), no extinction: the 15 values are all 1, the rule
+        // says ∫ = w with no error, and the hidden-feature bound takes
+        // over. It must cover the missed mass 1000·1e-6·√(2π) and stay
+        // within what S's bounds give whatever the samples, ∫S_hi − S_lo·w
+        // (T = 1): a larger bound is one the quadrature had for free. (The
+        // samples' floor 1 times w is part of that bound; the floor's
+        // weight, not 1/w, is what keeps it under.)
+        let (a, b) = (0.15, 2.35);
+        let mut x = gk15_nodes(a, b);
+        x.sort_by(f64::total_cmp);
+        let peak_t = 0.5 * (x[7] + x[8]) + 0.0123 * (x[8] - x[7]);
+        // The model's ray starts at the box (z = −1).
+        let w_g = 1e-6;
+        let m = z_box(&format!(
+            r#"
+            [[media]]
+            emission = 1
+            [[media]]
+            emission = 1000
+            [[media.density]]
+            pattern = "gaussian"
+            width = {w_g:?}
+            transform = [{{ translate = [0, 0, {:?}] }}]
+            "#,
+            peak_t - 1.0
+        ));
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        assert!(
+            ((o + d * peak_t).z - (peak_t - 1.0)).abs() < 1e-12,
+            "the model's ray does not start at the box"
+        );
+        let pts = q.partition(0.0, m.depth);
+        let lv = q.tau_leaves(&pts, [0.0; 3]);
+        let mut scratch = Vec::new();
+        let e = q.element(a, b, &lv, &mut scratch);
+        assert!(e.flat, "no hidden bound: {:?}", e.gk);
+        let w = b - a;
+        let sb = m.source_bounds(a, b, true);
+        for c in 0..3 {
+            let exact = w + 1000.0 * w_g * (2.0 * std::f64::consts::PI).sqrt();
+            assert!(
+                (e.gk.value[c] - w).abs() <= 1e-12,
+                "channel {c}: the nodes saw the peak: {:e}",
+                e.gk.value[c]
+            );
+            let err = (e.gk.value[c] - exact).abs();
+            assert!(
+                e.gk.error[c] >= err,
+                "channel {c}: bound {:e} below the error {err:e}",
+                e.gk.error[c]
+            );
+            let trivial = sb.hi_integral[c] - sb.lo[c] * w;
+            assert!(
+                e.gk.error[c] <= trivial * (1.0 + 1e-12),
+                "channel {c}: bound {:e} above the trivial bound {trivial:e}",
+                e.gk.error[c]
+            );
+        }
+    }
 }
