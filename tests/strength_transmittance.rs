@@ -352,3 +352,187 @@ fn extended_products_keep_a_subnormal_factor_exact() {
     x.mul(f64::from_bits(1));
     assert_eq!(x.get(), 1.0, "{x:?}");
 }
+
+/// σ_t = 0.6 + 0.5·sin(3t), counting and recording every lookup.
+fn recorded<'a>(seen: &'a std::cell::RefCell<Vec<f64>>) -> impl Fn(f64) -> f64 + 'a {
+    move |t: f64| {
+        let s = sigma(t);
+        seen.borrow_mut().push(s);
+        s
+    }
+}
+
+#[test]
+fn povray_shadow_cut_by_its_budget_returns_the_sub_intervals_it_completed() {
+    // POV-Ray's shadow-ray scheme on [0, 4], K = 5 sub-intervals of width
+    // 4/5: lookups at the start, then per sub-interval its end and its
+    // midpoint; each complete sub-interval adds (σ_start + σ_mid +
+    // σ_end)/3·(4/5). Cut by a budget of B lookups, the estimate stops
+    // (saying so) and is the transmittance of the sub-intervals it
+    // completed, whether the budget falls between two sub-intervals or
+    // between a sub-interval's two lookups; at jitter 0 and jittered.
+    use mediabench::transmittance::povray_shadow::{PovrayShadow, Samples};
+    use mediabench::transmittance::Estimator;
+    use std::cell::RefCell;
+    let majorant = Piece::constant(0.0, 4.0, 1.2);
+    let mut checked = 0;
+    for jitter in [0.0, 1.0] {
+        let est = PovrayShadow {
+            samples: Samples::Fixed(10),
+            jitter,
+        };
+        for budget in 1..=12u64 {
+            let seen = RefCell::new(Vec::new());
+            let s = recorded(&seen);
+            let p = Problem {
+                a: 0.0,
+                b: 4.0,
+                sigma: &s,
+                majorant: &majorant,
+                minorant: &[],
+            };
+            let e = est.estimate(&p, &mut Seeded::new(40 + budget), Budget(budget));
+            let seen = seen.take();
+            assert_eq!(e.lookups, budget.min(11), "jitter {jitter} budget {budget}");
+            assert_eq!(seen.len() as u64, e.lookups);
+            assert_eq!(e.budget_hit, budget < 11, "jitter {jitter} budget {budget}");
+            // Complete sub-intervals: pairs (end, midpoint) after the start;
+            // each starts where the last ended.
+            let done = (seen.len() - 1) / 2;
+            let mut od = 0.0;
+            let mut start = seen[0];
+            for j in 0..done {
+                let (end, mid) = (seen[1 + 2 * j], seen[2 + 2 * j]);
+                od += (start + mid + end) / 3.0;
+                start = end;
+            }
+            let want = (-od * 4.0 / 5.0).exp();
+            assert!(
+                (e.value - want).abs() <= 1e-15 * want,
+                "jitter {jitter} budget {budget}: {} against {want} ({done} sub-intervals)",
+                e.value
+            );
+            if done > 0 && budget < 11 {
+                checked += 1;
+            }
+        }
+    }
+    // Cuts with at least one sub-interval done: budgets 3..=10 at each
+    // jitter.
+    assert_eq!(checked, 16);
+}
+
+#[test]
+fn unbiased_ray_marching_cut_after_its_pilot_is_ray_marching() {
+    // Cut once the pilot comb's M lookups are spent, unbiased ray marching
+    // has the control τ_c = h·Σσ and nothing more: its estimate is then
+    // ray marching's e^{−τ_c}. σ_t varies by about 1 over the segment, so
+    // the roulette asks for order 1 or more with probability about 1 and
+    // the cut falls inside the orders' loop.
+    use std::cell::RefCell;
+    let majorant = Piece::constant(0.0, 4.0, 1.2);
+    let est = (transmittance::entry("unbiased_ray_marching").unwrap().make)();
+    let mut cut_in_orders = 0;
+    for seed in 0..20u64 {
+        let seen = RefCell::new(Vec::new());
+        let s = recorded(&seen);
+        let p = Problem {
+            a: 0.0,
+            b: 4.0,
+            sigma: &s,
+            majorant: &majorant,
+            minorant: &[],
+        };
+        let m = p.matched_lookups();
+        let e = est.estimate(&p, &mut Seeded::new(600 + seed), Budget(m));
+        let seen = seen.take();
+        assert_eq!(e.lookups, m);
+        let h = 4.0 / m as f64;
+        let tau_c = seen.iter().sum::<f64>() * h;
+        if e.budget_hit {
+            assert!(
+                (e.value - (-tau_c).exp()).abs() <= 1e-15,
+                "seed {seed}: {} against e^-{tau_c}",
+                e.value
+            );
+            cut_in_orders += 1;
+        }
+    }
+    assert!(cut_in_orders >= 15, "{cut_in_orders} of 20 cut in the orders");
+}
+
+#[test]
+fn the_cmf_series_is_unbiased_where_its_roulette_weights_are_extended() {
+    // τ̄ = 800 with σ_t = 0.001·μ̄: the weights τ̄'^i/i! (τ̄' = 799.2) pass
+    // 2^1000 long before the prefix ends (n = 867), so the roulette's terms
+    // are extended numbers, each divided by its survival probability; the
+    // terms past the prefix carry about 1% of T. T = e^{−0.8}. 400
+    // estimates, |z| ≤ 4 (α = 6.3e-5): the standard error is about 4e-4
+    // of T (seen: sd 3.6e-3 per estimate), so a bias of 1.6e-3·T (a sixth
+    // of what the roulette carries) is seen at z ≈ 4.
+    let tau = 800.0;
+    let majorant = Piece::constant(0.0, 1.0, tau);
+    let thin = |_: f64| 0.001 * tau;
+    let p = Problem {
+        a: 0.0,
+        b: 1.0,
+        sigma: &thin,
+        majorant: &majorant,
+        minorant: &[],
+    };
+    let est = (transmittance::entry("pseries_cdf").unwrap().make)();
+    let want = (-0.8f64).exp();
+    let n = 400;
+    let mut u = Seeded::new(4242);
+    let (mut s1, mut s2) = (0.0, 0.0);
+    let mut past = 0;
+    for _ in 0..n {
+        let e = est.estimate(&p, &mut u, Budget::default());
+        assert!(!e.budget_hit && e.value.is_finite());
+        if e.lookups > 867 {
+            past += 1;
+        }
+        s1 += e.value;
+        s2 += e.value * e.value;
+    }
+    let mean = s1 / n as f64;
+    let sd = (s2 / n as f64 - mean * mean).max(0.0).sqrt();
+    let z = (mean - want) / (sd / (n as f64).sqrt());
+    assert!(past > n / 2, "only {past} estimates went past the prefix");
+    assert!(
+        z.abs() <= 4.0,
+        "mean {mean} against {want}: z {z:.2}, sd {sd:e}"
+    );
+    println!("pseries_cdf at τ̄ 800: mean {mean} want {want} z {z:.2} sd {sd:e}");
+}
+
+#[test]
+fn extended_numbers_keep_zero_and_the_sign_of_an_infinite_product() {
+    use mediabench::transmittance::extended::Ext;
+    let f = |_: f64| 0.0;
+    let mut l = transmittance::Lookups::new(&f, Budget::default());
+    // An infinite factor: the IEEE product, sign included.
+    let mut x = Ext { m: -1.5, e: 7 };
+    x.mul(f64::NEG_INFINITY);
+    assert_eq!(x.get(), f64::INFINITY, "{x:?}");
+    let mut x = Ext { m: 1.5, e: -7 };
+    x.mul(f64::INFINITY);
+    assert_eq!(x.get(), f64::INFINITY, "{x:?}");
+    // Zero times e^{−τ} is zero, whatever the exponent or τ.
+    for (e, tau) in [(5i64, 1.0f64), (-3, 800.0), (0, 800.0)] {
+        let z = Ext { m: 0.0, e };
+        let v = z.times_exp_neg(&mut l, tau, (-tau).exp());
+        assert_eq!(v, 0.0, "0·2^{e}·e^-{tau}");
+    }
+}
+
+#[test]
+fn the_estimator_names_list_every_registry_row() {
+    let names = transmittance::names();
+    let listed: Vec<&str> = names.split(", ").collect();
+    assert_eq!(listed.len(), REGISTRY.len(), "{names}");
+    for (name, entry) in listed.iter().zip(REGISTRY) {
+        assert_eq!(*name, entry.name);
+        assert!(transmittance::entry(name).is_some(), "{name}");
+    }
+}
