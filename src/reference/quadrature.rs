@@ -1801,4 +1801,169 @@ mod tests {
             );
         }
     }
+
+    #[test]
+    fn elements_are_equal_exactly_when_their_priorities_compare_equal() {
+        // The radiance pass's heap orders elements by priority; Eq must
+        // agree with that order (Rust's contract for Ord).
+        let el = |p: f64| Element {
+            a: 0.0,
+            b: 1.0,
+            gk: gk15_combine(0.0, 1.0, &[[1.0; 3]; 15]),
+            prop: [0.0; 3],
+            priority: p,
+            flat: false,
+        };
+        assert!(el(0.5) == el(0.5));
+        assert!(el(0.5) != el(2.0));
+        assert!(el(-1.0) != el(0.5));
+        assert_eq!(el(0.5).cmp(&el(2.0)), std::cmp::Ordering::Less);
+    }
+
+    /// ∫₀^r frac(ρ) dρ for r ≥ 0: ⌊r⌋/2 + frac(r)²/2.
+    fn frac_integral(r: f64) -> f64 {
+        let f = r - r.floor();
+        0.5 * r.floor() + 0.5 * f * f
+    }
+
+    /// z ∈ [0.5, 40.5] through two gradients along z of periods 1 and √2
+    /// (absorption 0.3 and 0.2, two media) and a constant absorption 0.1:
+    /// no common period, about 70 breakpoints.
+    fn two_periods(sky: bool, emission: bool) -> Model {
+        let s2 = std::f64::consts::SQRT_2;
+        let container = if sky {
+            "shape = \"atmosphere\"".to_string()
+        } else {
+            "shape = \"box\"\n            min = [-2, -2, 0.5]\n            max = [2, 2, 40.5]".to_string()
+        };
+        let (e1, e2) = if emission { (1.0, 2.0) } else { (0.0, 0.0) };
+        let (a1, a2, a0) = if emission { (0.0, 0.0, 0.0) } else { (0.3, 0.2, 0.1) };
+        parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            {container}
+            [[media]]
+            absorption = {a0:?}
+            [[media]]
+            absorption = {a1:?}
+            emission = {e1:?}
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            [[media]]
+            absorption = {a2:?}
+            emission = {e2:?}
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            transform = [{{ scale = {s2:?} }}]
+            "#
+        ))
+    }
+
+    #[test]
+    fn an_optical_depth_past_the_break_limit_is_bounded_honestly() {
+        // Under a break limit of 10 the optical depth is integrated up to
+        // the limit and the rest bounded by σ_t's bounds [0.1, 0.6]: τ
+        // is the midpoint of what the rest allows, with half its width as
+        // the error. The bound must cover the exact τ and be no more than
+        // half the trivial width (σ_hi − σ_lo)·(b − a) of the whole line.
+        let s2 = std::f64::consts::SQRT_2;
+        let m = two_periods(false, false);
+        let settings = Settings {
+            break_limit: 10,
+            ..Settings::default()
+        };
+        let q = Quadrature::new(&m, settings);
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let (a, b) = (0.0, m.depth);
+        assert!((m.depth - 40.0).abs() < 1e-12, "depth {}", m.depth);
+        let dens = m.line_densities(o, d);
+        let count: f64 = dens.iter().map(|l| l.breaks(a, b, None)).sum();
+        assert!(count > 10.0, "{count} breaks");
+        let (t, e) = q.optical_depth(o, d, a, b, 1e-12);
+        let (z0, z1) = (0.5, 40.5);
+        let exact = 0.1 * 40.0
+            + 0.3 * (frac_integral(z1) - frac_integral(z0))
+            + 0.2 * s2 * (frac_integral(z1 / s2) - frac_integral(z0 / s2));
+        let (sl, sh) = m.sigma_t_bounds(o, d, a, b);
+        for c in 0..3 {
+            let err = (t[c] - exact).abs();
+            assert!(
+                err <= e[c],
+                "channel {c}: τ {} vs {exact}: error {err:e} above its bound {:e}",
+                t[c],
+                e[c]
+            );
+            let half = 0.5 * (sh[c] - sl[c]) * (b - a);
+            assert!(
+                e[c] <= half * (1.0 + 1e-9),
+                "channel {c}: bound {:e} above half the trivial width {half:e}",
+                e[c]
+            );
+            // Some of the line was integrated: the bound is below the
+            // trivial one by a visible margin.
+            assert!(e[c] < 0.95 * half, "channel {c}: {:e} of {half:e}", e[c]);
+        }
+    }
+
+    #[test]
+    fn a_sky_ray_is_summed_by_period_only_when_its_densities_share_one() {
+        // Emission 1 in frac(z) and 2 in frac(z/√2) on a 2e10 sky ray, no
+        // extinction: L = D/2 + 2·√2·∫₀^{D/√2} frac. The periods differ,
+        // so there is no periodic far field: the ray is integrated to the
+        // break limit and the rest bounded (a loose but honest bound). With
+        // both densities of period 1 it is summed by period, to 1e-10.
+        let s2 = std::f64::consts::SQRT_2;
+        let m = two_periods(true, true);
+        let dd = m.depth;
+        let r = Quadrature::new(&m, Settings::default()).run();
+        assert!(!r.note.contains("periodic"), "{}", r.note);
+        let exact = frac_integral(dd) + 2.0 * s2 * frac_integral(dd / s2);
+        for c in 0..3 {
+            let err = (r.value[c] - exact).abs();
+            assert!(
+                err <= r.error[c] + 1e-9 * exact,
+                "channel {c}: {:e} vs {exact:e}, error {err:e} above {:e}",
+                r.value[c],
+                r.error[c]
+            );
+        }
+        // One period for both: period 1, L = 3·D/2.
+        let same = parsed(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            shape = "atmosphere"
+            [[media]]
+            emission = 1
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            [[media]]
+            emission = 2
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 2]
+            "#,
+        );
+        let r = Quadrature::new(&same, Settings::default()).run();
+        assert!(r.note.contains("periodic"), "{}", r.note);
+        let dd = same.depth;
+        let exact = 3.0 * frac_integral(dd);
+        for c in 0..3 {
+            let err = (r.value[c] - exact).abs();
+            assert!(
+                err <= r.error[c] + 8.0 * EPS * exact && err <= 1e-9 * exact,
+                "channel {c}: {:e} vs {exact:e}, error {err:e}, bound {:e}",
+                r.value[c],
+                r.error[c]
+            );
+        }
+    }
 }
