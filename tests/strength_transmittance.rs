@@ -291,7 +291,10 @@ fn the_cmf_series_takes_the_poisson_quantile_of_orders_before_its_roulette() {
         let (n, below, at) = poisson_quantile(tau, 0.99);
         // The quantile is not within the log-space sum's rounding of the
         // level.
-        assert!(below < 0.99 - 1e-9 && at > 0.99 + 1e-9, "τ̄ {tau}: {below} {at}");
+        assert!(
+            below < 0.99 - 1e-9 && at > 0.99 + 1e-9,
+            "τ̄ {tau}: {below} {at}"
+        );
         // σ_t = τ̄/2 on [0, 1] under the bound τ̄: every term's factor
         // τ̄·(1 − σ_t/μ̄)/i = τ̄/(2i).
         let majorant = Piece::constant(0.0, 1.0, tau);
@@ -458,7 +461,10 @@ fn unbiased_ray_marching_cut_after_its_pilot_is_ray_marching() {
             cut_in_orders += 1;
         }
     }
-    assert!(cut_in_orders >= 15, "{cut_in_orders} of 20 cut in the orders");
+    assert!(
+        cut_in_orders >= 15,
+        "{cut_in_orders} of 20 cut in the orders"
+    );
 }
 
 #[test]

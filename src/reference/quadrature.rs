@@ -1691,7 +1691,10 @@ mod tests {
             worst = worst.max(err / exact);
         }
         // The rounding is well above the sum's own (4ε of τ).
-        assert!(worst > 64.0 * EPS, "the rounding was not visible: {worst:e}");
+        assert!(
+            worst > 64.0 * EPS,
+            "the rounding was not visible: {worst:e}"
+        );
     }
 
     #[test]
@@ -1834,10 +1837,15 @@ mod tests {
         let container = if sky {
             "shape = \"atmosphere\"".to_string()
         } else {
-            "shape = \"box\"\n            min = [-2, -2, 0.5]\n            max = [2, 2, 40.5]".to_string()
+            "shape = \"box\"\n            min = [-2, -2, 0.5]\n            max = [2, 2, 40.5]"
+                .to_string()
         };
         let (e1, e2) = if emission { (1.0, 2.0) } else { (0.0, 0.0) };
-        let (a1, a2, a0) = if emission { (0.0, 0.0, 0.0) } else { (0.3, 0.2, 0.1) };
+        let (a1, a2, a0) = if emission {
+            (0.0, 0.0, 0.0)
+        } else {
+            (0.3, 0.2, 0.1)
+        };
         parsed(&format!(
             r#"
             [ray]
