@@ -1553,4 +1553,425 @@ mod tests {
         }
         assert!(worst > 1e-9, "the rounding was not visible: {worst:e}");
     }
+
+    /// A model from scene text (TOML).
+    fn parsed(text: &str) -> Model {
+        let scene = crate::scene::format::parse_scene("<test>", text, "t").unwrap();
+        Model::new(&scene, &Physics::default()).unwrap()
+    }
+
+    /// The z-ray of `run`'s box, [-2, 2]² × [-1, 1.5], with `rest` (media,
+    /// lights) after it.
+    fn z_box(rest: &str) -> Model {
+        parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, -5]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, -1]
+            max = [2, 2, 1.5]
+            {rest}
+            "#
+        ))
+    }
+
+    /// Asserts that the view ray's partition holds a point within 1e-9 of
+    /// the ray's crossing of each z in `zs`.
+    fn assert_breaks_at(m: &Model, q: &Quadrature, zs: &[f64], what: &str) {
+        let pts = q.partition(0.0, m.depth);
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        for &z in zs {
+            let t = (z - o.z) / d.z;
+            assert!(
+                pts.iter().any(|&p| (p - t).abs() <= 1e-9),
+                "{what}: no breakpoint at z = {z} (t = {t}) in {pts:?}"
+            );
+        }
+    }
+
+    #[test]
+    fn a_cylinder_lights_partition_holds_both_edges_of_its_soft_edge() {
+        // A cylinder light along x at z = 0.5, radius 0.1, falloff 0.3,
+        // crossed at right angles by the z-ray: its light is full inside
+        // |z − 0.5| < 0.1, falls off to 0 at 0.3, and has kinks at all four
+        // crossings. They are breakpoints, so that no element straddles a
+        // kink (the rule would otherwise have to bisect onto it).
+        let m = z_box(
+            r#"
+            [[media]]
+            scattering = { type = 1, color = 1 }
+            [[lights]]
+            type = "cylinder"
+            location = [-3, 0, 0.5]
+            point_at = [0, 0, 0.5]
+            radius = 0.1
+            falloff = 0.3
+            "#,
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        assert_breaks_at(&m, &q, &[0.2, 0.4, 0.6, 0.8], "cylinder");
+    }
+
+    #[test]
+    fn a_point_lights_hints_bracket_its_closest_approach_on_both_sides() {
+        // A point light 0.05 off the z-ray at z = 0.25: its 1/d² peak has
+        // width h = 0.05 about the closest approach. The hints are tc and
+        // tc ± h/4, ±h, ±4h: on both sides, so that each flank of the peak
+        // starts with an element of its own scale.
+        let m = z_box(
+            r#"
+            [[media]]
+            scattering = { type = 1, color = 1 }
+            [[lights]]
+            type = "point"
+            location = [0.05, 0, 0.25]
+            "#,
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let mut zs = vec![0.25];
+        for k in [0.25, 1.0, 4.0] {
+            for s in [-1.0, 1.0] {
+                let z = 0.25 + s * k * 0.05;
+                zs.push(z);
+            }
+        }
+        assert_breaks_at(&m, &q, &zs, "point light");
+    }
+
+    #[test]
+    fn a_sum_over_periods_bounds_the_rounding_of_every_period() {
+        // Bands (frequency 0.5, period 2 along z) on z ∈ [Z, Z + 20], Z =
+        // 1e5: ten whole periods, so the optical depth is one period's τ
+        // times 10 (the periodic sum), and ∫ρ = 10 exactly (ρ averages 1/2
+        // over a period). At Z = 1e5 each lookup's coordinates carry ulp(Z)
+        // of rounding, which the sum repeats in every period; the bound
+        // must carry each period's error too (n·e_P), not only the
+        // rounding of the sum itself.
+        let z0 = 1.0e5;
+        let m = parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, {:?}]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-2, -2, {z0:?}]
+            max = [2, 2, {:?}]
+            [[media]]
+            absorption = [{}, {}, {}]
+            [[media.density]]
+            pattern = "bands"
+            axis = [0, 0, 1]
+            frequency = 0.5
+            "#,
+            z0 - 5.0,
+            z0 + 20.0,
+            SIGMA[0],
+            SIGMA[1],
+            SIGMA[2]
+        ));
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let dens = m.line_densities(o, d);
+        let window = super::super::features::periodic_window(&dens, 0.0, m.depth, 4.0);
+        assert!(window.is_some(), "no periodic window");
+        let (t, e) = q.optical_depth(o, d, 0.0, m.depth, 1e-12);
+        let mut worst = 0.0f64;
+        for c in 0..3 {
+            let exact = SIGMA[c] * 10.0;
+            let err = (t[c] - exact).abs();
+            assert!(
+                err <= e[c],
+                "channel {c}: τ {:e} vs {exact:e}: error {err:e} above its bound {:e}",
+                t[c],
+                e[c]
+            );
+            worst = worst.max(err / exact);
+        }
+        // The rounding is well above the sum's own (4ε of τ).
+        assert!(
+            worst > 64.0 * EPS,
+            "the rounding was not visible: {worst:e}"
+        );
+    }
+
+    #[test]
+    fn past_an_optical_depth_of_800_leaves_are_taken_whole() {
+        // σ_t = 3000·ρ with ρ a Gaussian of width 0.3 at z = −0.5: the
+        // optical depth passes 800 on every channel before the peak, and
+        // beyond it T < e^{−800} (0 in f64) so nothing past there can
+        // change a value; the optical-depth pass then takes each piece of
+        // the partition whole instead of refining it to the tolerance (a
+        // saving: the Gaussian's tail past its last breakpoint is not
+        // resolved to 1e-12 by one fit).
+        let m = model(
+            [3000.0; 3],
+            Some(
+                r#"pattern = "gaussian"
+            width = 0.3
+            transform = [{ translate = [0, 0, -0.5] }]"#,
+            ),
+        );
+        let q = Quadrature::new(&m, Settings::default());
+        let pts = q.partition(0.0, m.depth);
+        let lv = q.tau_leaves(&pts, [0.0; 3]);
+        let tol = 0.01 * Settings::default().rel_tol;
+        let (mut dark, mut would_split) = (0, 0);
+        for (i, ch) in lv.cheb.iter().enumerate() {
+            let cum = lv.cum[i];
+            if !cum.iter().all(|&c| c > 800.0) {
+                continue;
+            }
+            dark += 1;
+            let j = pts.partition_point(|&p| p < ch.a);
+            assert!(
+                pts[j] == ch.a && pts[j + 1] == ch.b,
+                "leaf {i} [{}, {}] at τ {cum:?} is not a whole piece of {pts:?}",
+                ch.a,
+                ch.b
+            );
+            if (0..3).any(|c| ch.truncation[c] > (tol * cum[c]).max(ch.rounding[c])) {
+                would_split += 1;
+            }
+        }
+        assert!(dark >= 2, "{dark} dark leaves");
+        assert!(would_split >= 1, "no dark leaf needed refining");
+    }
+
+    #[test]
+    fn a_missed_peaks_radiance_bound_covers_it_and_no_more_than_the_trivial_bound() {
+        // Emission 1 everywhere plus emission 1000 in a Gaussian of width
+        // 1e-6 that lies between two Kronrod nodes of the element [0.15,
+        // 2.35] (w = 2.2), no extinction: the 15 values are all 1, the rule
+        // says ∫ = w with no error, and the hidden-feature bound takes
+        // over. It must cover the missed mass 1000·1e-6·√(2π) and stay
+        // within what S's bounds give whatever the samples, ∫S_hi − S_lo·w
+        // (T = 1): a larger bound is one the quadrature had for free. (The
+        // samples' floor 1 times w is part of that bound; the floor's
+        // weight, not 1/w, is what keeps it under.)
+        let (a, b) = (0.15, 2.35);
+        let mut x = gk15_nodes(a, b);
+        x.sort_by(f64::total_cmp);
+        let peak_t = 0.5 * (x[7] + x[8]) + 0.0123 * (x[8] - x[7]);
+        // The model's ray starts at the box (z = −1).
+        let w_g = 1e-6;
+        let m = z_box(&format!(
+            r#"
+            [[media]]
+            emission = 1
+            [[media]]
+            emission = 1000
+            [[media.density]]
+            pattern = "gaussian"
+            width = {w_g:?}
+            transform = [{{ translate = [0, 0, {:?}] }}]
+            "#,
+            peak_t - 1.0
+        ));
+        let q = Quadrature::new(&m, Settings::default());
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        assert!(
+            ((o + d * peak_t).z - (peak_t - 1.0)).abs() < 1e-12,
+            "the model's ray does not start at the box"
+        );
+        let pts = q.partition(0.0, m.depth);
+        let lv = q.tau_leaves(&pts, [0.0; 3]);
+        let mut scratch = Vec::new();
+        let e = q.element(a, b, &lv, &mut scratch);
+        assert!(e.flat, "no hidden bound: {:?}", e.gk);
+        let w = b - a;
+        let sb = m.source_bounds(a, b, true);
+        for c in 0..3 {
+            let exact = w + 1000.0 * w_g * (2.0 * std::f64::consts::PI).sqrt();
+            assert!(
+                (e.gk.value[c] - w).abs() <= 1e-12,
+                "channel {c}: the nodes saw the peak: {:e}",
+                e.gk.value[c]
+            );
+            let err = (e.gk.value[c] - exact).abs();
+            assert!(
+                e.gk.error[c] >= err,
+                "channel {c}: bound {:e} below the error {err:e}",
+                e.gk.error[c]
+            );
+            let trivial = sb.hi_integral[c] - sb.lo[c] * w;
+            assert!(
+                e.gk.error[c] <= trivial * (1.0 + 1e-12),
+                "channel {c}: bound {:e} above the trivial bound {trivial:e}",
+                e.gk.error[c]
+            );
+        }
+    }
+
+    #[test]
+    fn elements_are_equal_exactly_when_their_priorities_compare_equal() {
+        // The radiance pass's heap orders elements by priority; Eq must
+        // agree with that order (Rust's contract for Ord).
+        let el = |p: f64| Element {
+            a: 0.0,
+            b: 1.0,
+            gk: gk15_combine(0.0, 1.0, &[[1.0; 3]; 15]),
+            prop: [0.0; 3],
+            priority: p,
+            flat: false,
+        };
+        assert!(el(0.5) == el(0.5));
+        assert!(el(0.5) != el(2.0));
+        assert!(el(-1.0) != el(0.5));
+        assert_eq!(el(0.5).cmp(&el(2.0)), std::cmp::Ordering::Less);
+    }
+
+    /// ∫₀^r frac(ρ) dρ for r ≥ 0: ⌊r⌋/2 + frac(r)²/2.
+    fn frac_integral(r: f64) -> f64 {
+        let f = r - r.floor();
+        0.5 * r.floor() + 0.5 * f * f
+    }
+
+    /// z ∈ [0.5, 40.5] through two gradients along z of periods 1 and √2
+    /// (absorption 0.3 and 0.2, two media) and a constant absorption 0.1:
+    /// no common period, about 70 breakpoints.
+    fn two_periods(sky: bool, emission: bool) -> Model {
+        let s2 = std::f64::consts::SQRT_2;
+        let container = if sky {
+            "shape = \"atmosphere\"".to_string()
+        } else {
+            "shape = \"box\"\n            min = [-2, -2, 0.5]\n            max = [2, 2, 40.5]"
+                .to_string()
+        };
+        let (e1, e2) = if emission { (1.0, 2.0) } else { (0.0, 0.0) };
+        let (a1, a2, a0) = if emission {
+            (0.0, 0.0, 0.0)
+        } else {
+            (0.3, 0.2, 0.1)
+        };
+        parsed(&format!(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            {container}
+            [[media]]
+            absorption = {a0:?}
+            [[media]]
+            absorption = {a1:?}
+            emission = {e1:?}
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            [[media]]
+            absorption = {a2:?}
+            emission = {e2:?}
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            transform = [{{ scale = {s2:?} }}]
+            "#
+        ))
+    }
+
+    #[test]
+    fn an_optical_depth_past_the_break_limit_is_bounded_honestly() {
+        // Under a break limit of 10 the optical depth is integrated up to
+        // the limit and the rest bounded by σ_t's bounds [0.1, 0.6]: τ
+        // is the midpoint of what the rest allows, with half its width as
+        // the error. The bound must cover the exact τ and be no more than
+        // half the trivial width (σ_hi − σ_lo)·(b − a) of the whole line.
+        let s2 = std::f64::consts::SQRT_2;
+        let m = two_periods(false, false);
+        let settings = Settings {
+            break_limit: 10,
+            ..Settings::default()
+        };
+        let q = Quadrature::new(&m, settings);
+        let (o, d) = (m.ray.origin, m.ray.direction);
+        let (a, b) = (0.0, m.depth);
+        assert!((m.depth - 40.0).abs() < 1e-12, "depth {}", m.depth);
+        let dens = m.line_densities(o, d);
+        let count: f64 = dens.iter().map(|l| l.breaks(a, b, None)).sum();
+        assert!(count > 10.0, "{count} breaks");
+        let (t, e) = q.optical_depth(o, d, a, b, 1e-12);
+        let (z0, z1) = (0.5, 40.5);
+        let exact = 0.1 * 40.0
+            + 0.3 * (frac_integral(z1) - frac_integral(z0))
+            + 0.2 * s2 * (frac_integral(z1 / s2) - frac_integral(z0 / s2));
+        let (sl, sh) = m.sigma_t_bounds(o, d, a, b);
+        for c in 0..3 {
+            let err = (t[c] - exact).abs();
+            assert!(
+                err <= e[c],
+                "channel {c}: τ {} vs {exact}: error {err:e} above its bound {:e}",
+                t[c],
+                e[c]
+            );
+            let half = 0.5 * (sh[c] - sl[c]) * (b - a);
+            assert!(
+                e[c] <= half * (1.0 + 1e-9),
+                "channel {c}: bound {:e} above half the trivial width {half:e}",
+                e[c]
+            );
+            // Some of the line was integrated: the bound is below the
+            // trivial one by a visible margin.
+            assert!(e[c] < 0.95 * half, "channel {c}: {:e} of {half:e}", e[c]);
+        }
+    }
+
+    #[test]
+    fn a_sky_ray_is_summed_by_period_only_when_its_densities_share_one() {
+        // Emission 1 in frac(z) and 2 in frac(z/√2) on a 2e10 sky ray, no
+        // extinction: L = D/2 + 2·√2·∫₀^{D/√2} frac. The periods differ,
+        // so there is no periodic far field: the ray is integrated to the
+        // break limit and the rest bounded (a loose but honest bound). With
+        // both densities of period 1 it is summed by period, to 1e-10.
+        let s2 = std::f64::consts::SQRT_2;
+        let m = two_periods(true, true);
+        let dd = m.depth;
+        let r = Quadrature::new(&m, Settings::default()).run();
+        assert!(!r.note.contains("periodic"), "{}", r.note);
+        let exact = frac_integral(dd) + 2.0 * s2 * frac_integral(dd / s2);
+        for c in 0..3 {
+            let err = (r.value[c] - exact).abs();
+            assert!(
+                err <= r.error[c] + 1e-9 * exact,
+                "channel {c}: {:e} vs {exact:e}, error {err:e} above {:e}",
+                r.value[c],
+                r.error[c]
+            );
+        }
+        // One period for both: period 1, L = 3·D/2.
+        let same = parsed(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            shape = "atmosphere"
+            [[media]]
+            emission = 1
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 1]
+            [[media]]
+            emission = 2
+            [[media.density]]
+            pattern = "gradient"
+            vector = [0, 0, 2]
+            "#,
+        );
+        let r = Quadrature::new(&same, Settings::default()).run();
+        assert!(r.note.contains("periodic"), "{}", r.note);
+        let dd = same.depth;
+        let exact = 3.0 * frac_integral(dd);
+        for c in 0..3 {
+            let err = (r.value[c] - exact).abs();
+            assert!(
+                err <= r.error[c] + 8.0 * EPS * exact && err <= 1e-9 * exact,
+                "channel {c}: {:e} vs {exact:e}, error {err:e}, bound {:e}",
+                r.value[c],
+                r.error[c]
+            );
+        }
+    }
 }
