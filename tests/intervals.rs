@@ -234,3 +234,87 @@ fn the_spot_interval_is_the_forward_nappe_on_oblique_rays() {
     );
     assert!((30..270).contains(&rays_lit), "{rays_lit} of 300 rays lit");
 }
+
+/// The cylinder interval holds every lit point of a ray that runs along
+/// the light's axis (d·axis > 0), on 300 oblique rays from origins on both
+/// sides of the light's plane, against a per-point test of the falloff
+/// cylinder (in front of the light, within `falloff` of its axis). The
+/// catalogue's cylinder rays cross the axis at right angles, where the
+/// axial coordinates of the two crossings are equal and their formulas
+/// cannot be told apart. Rays against the axis are not asserted: where
+/// such a ray leaves the cylinder behind the light's plane, POV-Ray's form
+/// sets the far end to (MAX_DISTANCE − k2)/k1, a negative depth, and drops
+/// the lit part (docs/povray-media.md §2.2 keeps POV-Ray's form). Fixed
+/// seed; deterministic.
+#[test]
+fn the_cylinder_interval_holds_every_lit_point_on_oblique_rays() {
+    use mediabench::sampling::intervals::cylinder_interval;
+    use mediabench::sampling::{Seeded, Uniform};
+    use mediabench::scene::light::PreparedLight;
+    let mut u = Seeded::new(43);
+    let mut r = |lo: f64, hi: f64| lo + (hi - lo) * u.next();
+    let (mut rays, mut lit_points, mut behind_lit) = (0, 0, 0);
+    while rays < 300 {
+        let (ox, oy, oz) = (r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
+        let (dx, dy, dz) = (r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
+        let falloff = r(0.3, 2.0);
+        let text = format!(
+            r#"
+            [ray]
+            origin = [{ox}, {oy}, {oz}]
+            direction = [{dx}, {dy}, {dz}]
+            [container]
+            shape = "box"
+            min = [-50, -50, -50]
+            max = [50, 50, 50]
+            [[media]]
+            absorption = 0.1
+            [[lights]]
+            type = "cylinder"
+            location = [0.3, -0.2, 0.1]
+            point_at = [1.0, 2.0, 0.5]
+            radius = {}
+            falloff = {falloff}
+            "#,
+            0.5 * falloff
+        );
+        let s = common::scene_from(&text);
+        let ray = s.segment(2e10).unwrap().ray;
+        let light = PreparedLight::new(s.lights[0].clone());
+        if ray.direction.dot(light.axis) <= 0.0 {
+            continue;
+        }
+        rays += 1;
+        let origin_behind = (ray.origin - light.light.location).dot(light.axis) <= 0.0;
+        let iv = cylinder_interval(&ray, &light);
+        for k in 0..=400 {
+            let t = 20.0 * k as f64 / 400.0;
+            let v = ray.at(t) - light.light.location;
+            let axial = v.dot(light.axis);
+            let lit = axial > 0.0 && v.dot(v) - axial * axial <= falloff * falloff;
+            if !lit {
+                continue;
+            }
+            let inside = match iv {
+                Some((a, b)) => {
+                    if (t - a).abs() < 1e-6 || (t - b).abs() < 1e-6 {
+                        continue;
+                    }
+                    t > a && t < b
+                }
+                None => false,
+            };
+            assert!(
+                inside,
+                "ray {rays}, t {t}: lit, outside the interval {iv:?} (falloff {falloff})"
+            );
+            lit_points += 1;
+            if origin_behind {
+                behind_lit += 1;
+            }
+        }
+    }
+    // Enough lit points, and enough of them on rays that start behind the
+    // light's plane, where the entry's axial coordinate is negative.
+    assert!(lit_points > 2_000 && behind_lit > 800, "{lit_points} {behind_lit}");
+}
