@@ -562,3 +562,66 @@ fn the_equiangular_pdf_follows_the_lights_fall_off() {
     }
     assert_eq!(checked, 64);
 }
+
+/// Every light evaluation that has media between the point and the light
+/// integrates one shadow ray, and the counters say so: with a point light
+/// outside the box (no cone, so every evaluation is lit) each whole-ray
+/// estimator's `shadow_evals` equals its `light_evals`, and both grow with
+/// the samples; on every catalogue scene with scattering no estimator
+/// counts more shadow rays than light evaluations. Deterministic counters,
+/// no α.
+#[test]
+fn every_lit_light_evaluation_counts_one_shadow_ray() {
+    let lamp = scene_from(
+        r#"
+        [ray]
+        origin = [0, 0, -1]
+        direction = [0, 0, 1]
+        [container]
+        shape = "box"
+        min = [-1, -1, 0]
+        max = [1, 1, 2]
+        [[media]]
+        absorption = 0.3
+        scattering = { type = 1, color = 0.4 }
+        [[media.density]]
+        pattern = "gradient"
+        vector = [0, 0, 1]
+        [[lights]]
+        type = "point"
+        location = [0, 3, 1]
+        "#,
+    );
+    for (method, est) in MODERN {
+        let mut last = 0;
+        for samples in ["3", "12"] {
+            let cfg = config(
+                ProfileId::Corrected,
+                &[("method", method), ("samples", samples)],
+            );
+            let (e, _) = plan(&lamp, &cfg).estimate_once(Seeded::new(5));
+            let c = e.counters;
+            assert!(c.light_evals > last, "lamp/{est} at {samples}: {c:?}");
+            assert_eq!(c.shadow_evals, c.light_evals, "lamp/{est} at {samples}");
+            last = c.light_evals;
+        }
+    }
+    let mut checked = 0;
+    for name in catalogue::names() {
+        let s = scene(name);
+        if !s.media.iter().any(|m| m.uses_scattering()) {
+            continue;
+        }
+        for (method, est) in MODERN {
+            let cfg = config(
+                ProfileId::Corrected,
+                &[("method", method), ("samples", "3")],
+            );
+            let (e, _) = plan(&s, &cfg).estimate_once(Seeded::new(9));
+            let c = e.counters;
+            assert!(c.shadow_evals <= c.light_evals, "{name}/{est}: {c:?}");
+            checked += 1;
+        }
+    }
+    assert!(checked > 50, "{checked} scene × estimator pairs");
+}
