@@ -1526,3 +1526,48 @@ fn a_density_periodic_from_the_ray_start_has_an_empty_near_field() {
         assert!(rel < 1e-9, "channel {c}: {} vs {}", a.value[c], b.value[c]);
     }
 }
+
+/// The error estimate is honest at a loose tolerance too: on every
+/// catalogue scene, the quadrature asked for 1e-4 relative (1e-9 absolute)
+/// differs from the tight quadrature by no more than the two reported
+/// errors together, in every channel. At the default tolerances every term
+/// of the estimate (the view ray's Gauss–Kronrod error, the propagated
+/// shadow errors, the hidden-feature bounds, the rounding terms) is far
+/// below what a reader could check; at 1e-4 the adaptive rule stops early,
+/// so an estimate that leaves a term out is caught where that term
+/// carries the error. The loose run must also stop early on some scenes
+/// (fewer evaluations than the tight run: 7 of the 33 at the time of
+/// writing), or it would test nothing new.
+/// Deterministic, no α.
+#[test]
+fn the_error_estimate_bounds_the_error_at_a_loose_tolerance() {
+    let loose = Settings {
+        rel_tol: 1e-4,
+        abs_tol: 1e-9,
+        ..Settings::default()
+    };
+    let physics = Physics::default();
+    let (mut scenes, mut coarser) = (0, 0);
+    for s in catalogue::all().unwrap() {
+        let m = Model::new(&s, &physics).expect("a model");
+        let tight = Quadrature::new(&m, Settings::tight()).run();
+        let coarse = Quadrature::new(&m, loose).run();
+        for c in 0..3 {
+            let diff = (coarse.value[c] - tight.value[c]).abs();
+            assert!(
+                diff <= coarse.error[c] + tight.error[c],
+                "{} channel {c}: loose {:e} ± {:e} against tight {:e} ± {:e}",
+                s.name,
+                coarse.value[c],
+                coarse.error[c],
+                tight.value[c],
+                tight.error[c]
+            );
+        }
+        scenes += 1;
+        if coarse.evaluations < tight.evaluations {
+            coarser += 1;
+        }
+    }
+    assert!(scenes > 30 && coarser >= 5, "{coarser} of {scenes} scenes coarser");
+}
