@@ -234,3 +234,62 @@ fn the_spot_interval_is_the_forward_nappe_on_oblique_rays() {
     );
     assert!((30..270).contains(&rays_lit), "{rays_lit} of 300 rays lit");
 }
+
+/// The spot cone's tangent tolerance is open at its far end: POV-Ray's
+/// `ComputeSpotLightInterval` takes a ray whose discriminant d lies in
+/// (−EPSILON, EPSILON] as tangent to the cone (an interval from −b/a on),
+/// and a ray with d ≤ −EPSILON as missing it (no interval). Both rays
+/// here lie in a plane perpendicular to the axis at h = 2⁻²⁰ in front of
+/// the apex and miss the cone (every point is outside it: checked per
+/// point); at falloff 60° (cos stored as exactly 0.5, so m = 4) and a ray
+/// perpendicular to the axis, a = 1, b = 0 and d = −(h² + z² − 4h²) with
+/// every step exact but the two roundings of h² + z². z is the offset
+/// from the axis that puts d at exactly −EPSILON (found by stepping z an
+/// ulp at a time until it does): that ray gets no interval, and the ray
+/// one ulp nearer the cone (d just above −EPSILON) gets the tangent
+/// interval, which pins the band's end between them.
+#[test]
+fn the_spot_tangent_band_ends_at_minus_epsilon() {
+    use mediabench::sampling::intervals::{spot_interval, EPSILON, MAX_DISTANCE};
+    use mediabench::scene::geometry::{Ray, Vec3};
+    use mediabench::scene::light::{Light, LightKind, PreparedLight};
+    let mut l = Light::point(Vec3::new(0.0, 0.0, 0.0));
+    l.kind = LightKind::Spot {
+        point_at: Vec3::new(0.0, -1.0, 0.0),
+        cos_radius: 0.75,
+        cos_falloff: 0.5,
+        tightness: 0.0,
+    };
+    let light = PreparedLight::new(l);
+    assert_eq!(light.axis, Vec3::new(0.0, -1.0, 0.0));
+    let h = 2f64.powi(-20);
+    let ray_at = |z: f64| Ray {
+        origin: Vec3::new(0.0, -h, z),
+        direction: Vec3::new(1.0, 0.0, 0.0),
+    };
+    // The discriminant as the geometry gives it: h² + z² is |v|², the
+    // squared distance of the ray's start from the apex, and 4h² is
+    // (v·axis)²/cos²(falloff).
+    let disc = |z: f64| -((h * h + z * z) - h * h * 4.0);
+    let z = (EPSILON + 3.0 * h * h).sqrt();
+    let z = (0..64)
+        .flat_map(|k| [k, -k])
+        .map(|k: i64| f64::from_bits((z.to_bits() as i64 + k) as u64))
+        .find(|&z| disc(z) == -EPSILON)
+        .expect("an offset whose discriminant is exactly -EPSILON");
+    let nearer = f64::from_bits(z.to_bits() - 1);
+    assert!(disc(nearer) > -EPSILON && disc(nearer) < 0.0);
+    for z in [z, nearer] {
+        let ray = ray_at(z);
+        for k in 0..=100 {
+            let v = ray.at(k as f64 * 0.01) - light.light.location;
+            assert!(v.dot(light.axis) < v.length() * 0.5, "z {z}: a lit point");
+        }
+    }
+    assert_eq!(spot_interval(&ray_at(z), &light), None, "z {z}");
+    let tangent = spot_interval(&ray_at(nearer), &light);
+    assert!(
+        matches!(tangent, Some((a, b)) if a == 0.0 && b == MAX_DISTANCE),
+        "{tangent:?}"
+    );
+}

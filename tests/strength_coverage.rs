@@ -213,3 +213,56 @@ fn wilson_interval_ends_and_a_middle_case() {
     assert_eq!(Measure::Variance.name(), "variance");
     assert_eq!(Measure::Interval.name(), "interval");
 }
+
+/// A cell's n_opt is the fixed sample count that keeps the variance
+/// promise: the largest per-sample variance over its intervals and
+/// channels divided by the `variance` setting. Media that absorb but
+/// neither emit nor scatter add no radiance: every sample is exactly 0,
+/// so no sample count is needed, n_opt is 0 whatever the setting, also
+/// at `variance 0` (never 0/0). With emission the samples vary: at
+/// `variance 0` no finite count keeps the promise (n_opt = ∞, capped),
+/// and at a positive setting n_opt is the variance ratio, proportional
+/// to 1/variance. Deterministic (the exact moments).
+#[test]
+fn n_opt_of_a_cell_from_its_exact_moments() {
+    use mediabench::coverage::CellTruth;
+    use mediabench::reference::Settings;
+    use mediabench::sampling::{MethodConfig, Plan, ProfileId};
+    let boxed = |emission: f64| {
+        let text = format!(
+            r#"
+            [ray]
+            origin = [0, 0, -1]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-1, -1, 0]
+            max = [1, 1, 1]
+            [[media]]
+            absorption = 1
+            emission = {emission:?}
+            "#
+        );
+        mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+    };
+    let n_opt = |emission: f64, variance: &str| {
+        let scene = boxed(emission);
+        let mut cfg = MethodConfig::new(ProfileId::Pov38);
+        cfg.pov_version = "3.7".parse().unwrap();
+        for (k, v) in [("method", "1"), ("samples", "2,8"), ("variance", variance)] {
+            cfg.settings.set(k, v).unwrap();
+        }
+        let plan = Plan::new(&scene, &cfg).unwrap();
+        let t = CellTruth::for_cell(&scene, &plan, &Settings::default()).unwrap();
+        assert!(t.intervals.iter().all(|i| i.is_some()), "{}", t.meta.note);
+        (t.meta.n_opt, t.meta.capped())
+    };
+    assert_eq!(n_opt(0.0, "0"), (Some(0.0), false));
+    assert_eq!(n_opt(0.0, "0.01"), (Some(0.0), false));
+    assert_eq!(n_opt(1.0, "0"), (Some(f64::INFINITY), true));
+    let (a, _) = n_opt(1.0, "0.01");
+    let (b, _) = n_opt(1.0, "0.02");
+    let (a, b) = (a.unwrap(), b.unwrap());
+    assert!(a > 0.0 && a.is_finite(), "{a}");
+    assert!((a / b - 2.0).abs() < 1e-12, "{a} {b}");
+}

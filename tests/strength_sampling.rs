@@ -280,3 +280,134 @@ fn base_samples_counts_the_minimum_passes_and_bounds_the_budget() {
         );
     }
 }
+
+/// A stream that counts the uniforms taken from it.
+struct Counting {
+    u: mediabench::sampling::Seeded,
+    n: u64,
+}
+
+impl mediabench::sampling::Uniform for Counting {
+    fn next(&mut self) -> f64 {
+        self.n += 1;
+        self.u.next()
+    }
+}
+
+/// The `draws` counter (the `draws` column: uniform numbers drawn) is the
+/// number of uniforms an estimate takes from its stream, for every method
+/// on every catalogue scene: POV-Ray's methods 1 to 3, and the whole-ray
+/// estimators 4 to 8, whose draws come both from their own samplers and
+/// from the transmittance estimators they call. Counted here by the
+/// stream itself, independently of the sampler's counters. Deterministic.
+#[test]
+fn draws_count_every_uniform_an_estimate_takes() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    let mut checked = 0;
+    let mut drawn = [0u64; 8];
+    for name in mediabench::scene::catalogue::names() {
+        let scene = mediabench::scene::catalogue::get(name).unwrap().unwrap();
+        for method in 1..=8 {
+            let (profile, samples) = if method <= 3 {
+                (ProfileId::Pov38, "2,8")
+            } else {
+                (ProfileId::Corrected, "2")
+            };
+            let mut cfg = MethodConfig::new(profile);
+            cfg.pov_version = "3.7".parse().unwrap();
+            cfg.settings.set("method", &method.to_string()).unwrap();
+            cfg.settings.set("samples", samples).unwrap();
+            let plan = Plan::new(&scene, &cfg).unwrap_or_else(|e| panic!("{name} {method}: {e}"));
+            let mut ws = Workspace::new();
+            for seed in 0..3 {
+                let mut u = Counting {
+                    u: Seeded::new(seed),
+                    n: 0,
+                };
+                let e = plan.estimate(&mut u, &mut ws);
+                assert_eq!(
+                    e.counters.draws, u.n,
+                    "{name}, method {method}, seed {seed}"
+                );
+                drawn[method - 1] += u.n;
+                checked += 1;
+            }
+        }
+    }
+    // Every method drew: none of the counts above was vacuous.
+    assert!(drawn.iter().all(|&n| n > 0), "{drawn:?}");
+    assert!(checked >= 8 * 3 * 10, "{checked}");
+}
+
+/// POV-Ray attenuates a light through atmospheric media (with
+/// `media_attenuation`) only when it lies farther than SHADOW_TOLERANCE
+/// (1e-3) from the sample; nearer, the light reaches the sample as it
+/// would without attenuation and no shadow ray is traced. Method 2 at
+/// jitter 0 with one sample takes its sample at a fixed point t; a point
+/// light placed exactly 1e-3 from it (across the ray, so the distance is
+/// computed exactly) is at the tolerance and is not attenuated: the
+/// estimate equals the one with `media_attenuation` off and traces no
+/// shadow ray. The same light at 2e-3 is attenuated (a shadow ray, and a
+/// smaller radiance), which shows the comparison can fail. Deterministic.
+#[test]
+fn atmospheric_shadow_rays_start_past_the_shadow_tolerance() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    use mediabench::scene::geometry::SHADOW_TOLERANCE;
+    let scene_with = |light_x: f64, t: f64, attenuation: bool| {
+        let text = format!(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            shape = "atmosphere"
+            depth = 2
+            [[media]]
+            absorption = 1
+            scattering = {{ type = 1, color = 0.5 }}
+            [[lights]]
+            type = "point"
+            location = [{light_x:?}, 0, {t:?}]
+            media_attenuation = {attenuation}
+            "#
+        );
+        mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+    };
+    let mut cfg = MethodConfig::new(ProfileId::Pov38);
+    cfg.pov_version = "3.7".parse().unwrap();
+    for (k, v) in [
+        ("method", "2"),
+        ("samples", "1,1"),
+        ("jitter", "0"),
+        ("intervals", "1"),
+    ] {
+        cfg.settings.set(k, v).unwrap();
+    }
+    let run = |light_x: f64, t: f64, attenuation: bool| {
+        let plan = Plan::new(&scene_with(light_x, t, attenuation), &cfg).unwrap();
+        let mut ws = Workspace::new();
+        ws.record_positions(true);
+        let e = plan.estimate(Seeded::new(5), &mut ws);
+        (e, ws.positions().to_vec())
+    };
+    // The sample's distance along the ray (the light's place does not
+    // move it).
+    let (_, at) = run(1.0, 1.0, false);
+    assert_eq!(at.len(), 1, "{at:?}");
+    let t = at[0];
+    assert!(t > 0.0 && t < 2.0, "{t}");
+    for (x, attenuated) in [(SHADOW_TOLERANCE, false), (2.0 * SHADOW_TOLERANCE, true)] {
+        let (on, pos) = run(x, t, true);
+        let (off, _) = run(x, t, false);
+        assert_eq!(pos, vec![t]);
+        assert!(off.radiance[0] > 0.0);
+        assert_eq!(off.counters.shadow_evals, 0);
+        if attenuated {
+            assert_eq!(on.counters.shadow_evals, 1, "light at {x}");
+            assert!(on.radiance[0] < off.radiance[0], "light at {x}");
+        } else {
+            assert_eq!(on.counters.shadow_evals, 0, "light at {x}");
+            assert_eq!(on.radiance, off.radiance, "light at {x}");
+        }
+    }
+}
