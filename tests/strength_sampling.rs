@@ -411,3 +411,247 @@ fn atmospheric_shadow_rays_start_past_the_shadow_tolerance() {
         }
     }
 }
+
+/// A box along the ray, [0, len] in z, with one medium given as TOML
+/// lines, and lights.
+fn boxed(len: f64, medium: &str, lights: &str) -> mediabench::scene::Scene {
+    let text = format!(
+        r#"
+        [ray]
+        origin = [0, 0, -1]
+        direction = [0, 0, 1]
+        [container]
+        shape = "box"
+        min = [-1, -1, 0]
+        max = [1, 1, {len:?}]
+        [[media]]
+        {medium}
+        {lights}
+        "#
+    );
+    mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+}
+
+fn cfg_of(
+    profile: ProfileId,
+    sets: &[(&str, &str)],
+) -> mediabench::sampling::MethodConfig {
+    let mut cfg = mediabench::sampling::MethodConfig::new(profile);
+    cfg.pov_version = "3.7".parse().unwrap();
+    for (k, v) in sets {
+        cfg.settings.set(k, v).unwrap();
+    }
+    cfg
+}
+
+/// The bench's bare loop (`Plan::bare`, docs/performance.md) takes the
+/// samples of the estimate whose work it replays and returns the sum of
+/// their first channel's source terms C and optical depths σ_t·ds (plus
+/// a term of order 1e-300 from its chain of exp calls, which keeps those
+/// calls from being optimised away and must stay negligible). Method 1
+/// with `samples n,n` (no stop rule) draws one uniform per sample and
+/// uses it as the position, as the bare loop does, so with the same
+/// stream both see the same samples, and the estimate's combination
+/// gives their sums back: one interval, Te = ΣC/n and
+/// T = e^{−Σσ_t·ds/n}; two intervals without extinction, Te = ΣC/n.
+/// (Two intervals make an odd number of exp calls in the chain.)
+/// Deterministic; the tolerance covers float32 profiles' rounding.
+#[test]
+fn the_bare_loop_sums_the_samples_of_the_estimate_it_replays() {
+    use mediabench::sampling::{Plan, Seeded, Workspace};
+    let cases = [
+        (ProfileId::Pov38, "absorption = 1\nemission = 1", "1", "5,5"),
+        (ProfileId::Pov361, "emission = 0.7", "2", "4,4"),
+    ];
+    for (profile, medium, intervals, samples) in cases {
+        let scene = boxed(1.5, medium, "");
+        let cfg = cfg_of(
+            profile,
+            &[("method", "1"), ("intervals", intervals), ("samples", samples)],
+        );
+        let plan = Plan::new(&scene, &cfg).unwrap();
+        assert_eq!(
+            plan.intervals().len().to_string(),
+            intervals,
+            "{profile:?}"
+        );
+        let mut ws = Workspace::new();
+        for seed in 0..4 {
+            let e = plan.estimate(Seeded::new(seed), &mut ws);
+            let work = plan.work_of_last(&ws);
+            let n = f64::from(work.taken[0]);
+            let want = n * e.radiance[0] - n * e.transmittance[0].ln();
+            let got = plan.bare(Seeded::new(seed), &mut ws, &work);
+            assert!(
+                (got - want).abs() <= 1e-5 * want.abs() && want > 0.0,
+                "{profile:?} seed {seed}: bare {got}, the estimate's sums {want}"
+            );
+        }
+    }
+}
+
+/// What a plan reports about itself: the terms its rays evaluate, the
+/// controlling medium's settings and every medium's, the effective
+/// switches, method 3's aa_threshold, the stop rule (computed whenever
+/// max samples exceed min samples, active only for methods 1 and 2),
+/// whether lit samples carry sampled shadow rays, and the media
+/// segment's length.
+#[test]
+fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
+    use mediabench::sampling::Plan;
+    let spot = r#"
+        [[lights]]
+        type = "spot"
+        location = [0, 3, 0.5]
+        point_at = [0, 0, 0.5]
+        radius = 10
+        falloff = 20
+    "#;
+    let dense = "scattering = { type = 1, color = 0.5 }\nemission = 0.1\n\
+                 [[media.density]]\npattern = \"gradient\"\nvector = [0, 0, 1]";
+    let plain = "scattering = { type = 1, color = 0.5 }";
+    let absorbing = "absorption = 0.5";
+    let cfg = cfg_of(
+        ProfileId::Pov38,
+        &[
+            ("method", "1"),
+            ("samples", "3,9"),
+            ("aa_threshold", "0.2"),
+            ("jitter", "0.25"),
+        ],
+    );
+    let lit = Plan::new(&boxed(2.5, dense, spot), &cfg).unwrap();
+    let w = lit.work();
+    assert!(w.emission && w.light_loop && w.shadow_media && w.lit_intervals, "{w:?}");
+    let w = Plan::new(&boxed(2.5, absorbing, ""), &cfg).unwrap().work();
+    assert!(!w.emission && !w.light_loop && w.shadow_media && !w.lit_intervals, "{w:?}");
+    assert_eq!(lit.depth(), 2.5);
+    let c = lit.control();
+    assert_eq!(
+        (c.samples_min, c.samples_max, c.jitter, c.aa_threshold),
+        (3, 9, 0.25, 0.2)
+    );
+    assert_eq!(lit.settings().len(), 1);
+    assert_eq!(lit.settings()[0], *c);
+    assert_eq!(*lit.switches(), cfg.effective_switches().unwrap());
+    let m3 = Plan::new(
+        &boxed(2.5, dense, spot),
+        &cfg_of(
+            ProfileId::Pov38,
+            &[("method", "3"), ("samples", "3,9"), ("aa_threshold", "0.2")],
+        ),
+    )
+    .unwrap();
+    assert_eq!(m3.aa_threshold(), 0.2);
+    // The stop rule: computed for methods 1 and 3 when max > min, run by
+    // method 1 only; none at max = min.
+    let rule = lit.stop_rule().expect("a stop rule at samples 3,9");
+    assert_eq!((rule.max, rule.thresholds.len()), (9, 9));
+    assert_eq!(lit.active_stop_rule(), Some(rule));
+    assert_eq!(m3.stop_rule().map(|r| r.max), Some(9));
+    assert_eq!(m3.active_stop_rule(), None);
+    let fixed = Plan::new(
+        &boxed(2.5, dense, spot),
+        &cfg_of(ProfileId::Pov38, &[("method", "1"), ("samples", "3,3")]),
+    )
+    .unwrap();
+    assert_eq!(fixed.stop_rule(), None);
+    assert_eq!(fixed.active_stop_rule(), None);
+    // Sampled shadow rays: a lit scattering medium with a density; with
+    // a plain colour the shadow ray's depth is exact.
+    assert!(lit.shadow_estimated());
+    assert!(!Plan::new(&boxed(2.5, plain, spot), &cfg).unwrap().shadow_estimated());
+}
+
+/// The builder forms of a configuration set what `settings.set` and the
+/// switch overrides set, and the defaults table marks exactly the
+/// keywords whose effective default differs from the 3.6 documentation's.
+#[test]
+fn configuration_builders_and_the_defaults_table() {
+    use mediabench::sampling::{defaults_table, MethodConfig};
+    let built = MethodConfig::new(ProfileId::Pov38)
+        .with("method", "2")
+        .with("samples", "4,12");
+    let mut by_hand = MethodConfig::new(ProfileId::Pov38);
+    by_hand.settings.set("method", "2").unwrap();
+    by_hand.settings.set("samples", "4,12").unwrap();
+    assert_eq!(built, by_hand);
+    assert_ne!(built, MethodConfig::new(ProfileId::Pov38));
+    let sw = MethodConfig::new(ProfileId::Pov38).with_switch("chi2", "exact");
+    assert_eq!(sw.switches.get("chi2").map(String::as_str), Some("exact"));
+    assert_eq!(sw.effective_switches().unwrap().get("chi2").as_deref(), Some("exact"));
+    let v: mediabench::sampling::profile::PovVersion = "3.7".parse().unwrap();
+    let doc = defaults_table(ProfileId::Doc36, v);
+    assert!(doc.starts_with("defaults for "), "{doc}");
+    let mut marked = 0;
+    for profile in [ProfileId::Doc36, ProfileId::Pov38, ProfileId::Pov361] {
+        let t = defaults_table(profile, v);
+        let rows: Vec<&str> = t.lines().skip(2).collect();
+        assert_eq!(rows.len(), 9, "{t}");
+        for row in rows {
+            let f: Vec<&str> = row.split_whitespace().collect();
+            let differs = f[1] != f[2];
+            assert_eq!(row.ends_with("<- differs"), differs, "{profile:?}: {row}");
+            marked += usize::from(differs);
+        }
+        if profile == ProfileId::Doc36 {
+            assert!(!t.contains("differs"), "{t}");
+        }
+    }
+    assert!(marked > 0, "no profile differs from the 3.6 documentation");
+}
+
+/// POV-Ray's `lgam` for x ≥ 1000 is Stirling's series to the 1/x⁵ term,
+/// whose truncation error there (about 1/(1680x⁷)) is far below an ulp:
+/// its value is ln Γ(x) to within rounding. References: ln((x−1)!) summed
+/// to 40 significant digits (Python's decimal, Σ ln k). Tolerance 1.5 ulp
+/// of the result (the function's own rounding is below 0.7 ulp at these
+/// points); a wrong coefficient sign moves the value by 2.6 ulp or more.
+/// chdtri reaches this branch from 2000 degrees of freedom on (lgam of
+/// df/2); no vector of tests/chi2.rs goes there.
+#[test]
+fn pov_lgam_is_stirlings_series_above_1000() {
+    use mediabench::sampling::chi2::lgam_pov;
+    let cases: [(f64, f64); 4] = [
+        (1000.0, 5905.220_423_209_181_211_826_076_912_361_44),
+        (1001.0, 5912.128_178_488_163_348_878_130_886_725_49),
+        (1024.0, 6071.280_412_944_450_660_954_037_619_535_15),
+        (1200.0, 7305.466_172_491_069_477_755_953_679_479_62),
+    ];
+    for (x, want) in cases {
+        let got = lgam_pov(x);
+        let ulp = f64::from_bits(want.to_bits() + 1) - want;
+        assert!(
+            (got - want).abs() <= 1.5 * ulp,
+            "lgam({x}) = {got}, ln Γ = {want} ({:.2} ulp)",
+            (got - want) / ulp
+        );
+    }
+}
+
+/// Above 1e8 degrees of freedom the exact chi-square quantile is the
+/// Wilson–Hilferty approximation, whose relative error there is below
+/// 1e-12. Independently of it, the Cornish–Fisher expansion of the
+/// upper-y quantile, df + z√(2df) + (2/3)(z² − 1) + (z³ − 7z)/(9√(2df))
+/// (z the upper-y normal quantile), is accurate to about 1e-13 relative
+/// at these df (its next term is O(1/df)). Tolerance 5e-12 relative; the
+/// smallest wrong form (1 + d for 1 − d) moves the value by 3e-9 relative
+/// at df = 2e8 and 7e-10 at 1e9.
+#[test]
+fn exact_chdtri_above_1e8_degrees_of_freedom() {
+    use mediabench::sampling::chi2::chdtri_exact;
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let normal = Normal::new(0.0, 1.0).unwrap();
+    for df in [2e8f64, 1e9] {
+        for y in [0.05, 0.5, 0.9, 1e-6] {
+            let z = normal.inverse_cdf(1.0 - y);
+            let s = (2.0 * df).sqrt();
+            let want = df + z * s + 2.0 / 3.0 * (z * z - 1.0) + (z.powi(3) - 7.0 * z) / (9.0 * s);
+            let got = chdtri_exact(df, y).unwrap();
+            assert!(
+                ((got - want) / want).abs() <= 5e-12,
+                "chdtri({df}, {y}) = {got}, Cornish–Fisher {want}"
+            );
+        }
+    }
+}
