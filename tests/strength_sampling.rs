@@ -655,3 +655,106 @@ fn exact_chdtri_above_1e8_degrees_of_freedom() {
         }
     }
 }
+
+/// Two ways to combine the phase functions of several scattering media
+/// (`phase_mix`, docs/povray-media.md §6.2): `weighted` gives the light
+/// term Σ_m σ_s,m·k_m(α), `average` gives (Σ_m σ_s,m)·(Σ_m k_m(α))/M for
+/// M media. Where every medium has the same phase function the two are
+/// the same number: (Σσ_s)·(M·k)/M. Two Rayleigh media (not isotropic,
+/// so k varies with the angle to the light) and a point light off the
+/// ray, under POV-Ray's method 2 at jitter 0 and under every whole-ray
+/// estimator with the same stream: the estimates agree to rounding
+/// (1e-12 relative; 1e-5 under pov-3.8, whose arithmetic is float32), and
+/// are positive (nothing emits: the radiance is the
+/// light term). Deterministic.
+#[test]
+fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
+    use mediabench::sampling::{Plan, Seeded, Workspace};
+    let text = format!(
+            r#"
+            [ray]
+            origin = [0, 0, -1]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-1, -1, 0]
+            max = [1, 1, 2]
+            [[media]]
+            scattering = {{ type = 4, color = [0.5, 0.3, 0.2] }}
+            [[media]]
+            scattering = {{ type = 4, color = [0.1, 0.4, 0.2] }}
+            absorption = 0.2
+            [[lights]]
+            type = "point"
+            location = [0.7, 0.4, 0.6]
+            "#
+    );
+    let scene = mediabench::scene::format::parse_scene("<test>", &text, "t").unwrap();
+    let cases: [(ProfileId, &[(&str, &str)]); 6] = [
+        (ProfileId::Pov38, &[("method", "2"), ("samples", "5"), ("jitter", "0")]),
+        (ProfileId::Corrected, &[("method", "4"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "5"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "6"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "7"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "8"), ("samples", "3")]),
+    ];
+    for (profile, sets) in cases {
+        let est = |mix: &str, seed: u64| {
+            let cfg = cfg_of(profile, sets).with_switch("phase_mix", mix);
+            let plan = Plan::new(&scene, &cfg).unwrap();
+            plan.estimate(Seeded::new(seed), &mut Workspace::new())
+        };
+        let tol = if profile == ProfileId::Pov38 { 1e-5 } else { 1e-12 };
+        for seed in 0..3 {
+            let w = est("weighted", seed);
+            let a = est("average", seed);
+            for c in 0..3 {
+                let (x, y) = (w.radiance[c], a.radiance[c]);
+                assert!(
+                    (x - y).abs() <= tol * y.abs() && y > 0.0,
+                    "{profile:?} {sets:?} seed {seed} channel {c}: weighted {x}, average {y}"
+                );
+            }
+        }
+    }
+}
+
+/// A free flight over a segment where the majorant is 0 has no
+/// collisions to sample: it falls back to the uniform distribution on
+/// [a, b], sample(u) = a + u·(b − a) with pdf 1/(b − a), so that the
+/// estimators that use it still cover the segment. Its pdf integrates
+/// to 1 and its sample is the inverse of its CDF.
+#[test]
+fn a_free_flight_without_extinction_is_uniform() {
+    use mediabench::sampling::modern::FreeFlight;
+    use mediabench::transmittance::Piece;
+    let none: [Piece; 0] = [];
+    let zero = [Piece {
+        t0: 0.0,
+        t1: 5.0,
+        mu: 0.0,
+    }];
+    for pieces in [&none[..], &zero[..]] {
+        let f = FreeFlight::new(pieces, 1.0, 3.0);
+        for (u, t) in [(0.0, 1.0), (0.25, 1.5), (0.5, 2.0), (0.9, 2.8)] {
+            assert!((f.sample(u) - t).abs() < 1e-15, "sample({u}) = {}", f.sample(u));
+            assert_eq!(f.pdf(t), 0.5, "pdf({t})");
+        }
+    }
+}
+
+/// The balance heuristic's weights pe/(pe + pd) and pd/(pe + pd) sum to
+/// 1; where a pdf is infinite (a delta-like density) the technique whose
+/// pdf is infinite takes the whole weight, and where both are infinite
+/// (or the sum is not a number) the weights are one half each.
+#[test]
+fn balance_weights_at_infinite_pdfs() {
+    use mediabench::sampling::modern::balance;
+    let inf = f64::INFINITY;
+    assert_eq!(balance(1.0, 3.0), (0.25, 0.75));
+    assert_eq!(balance(inf, 2.0), (1.0, 0.0));
+    assert_eq!(balance(2.0, inf), (0.0, 1.0));
+    assert_eq!(balance(inf, inf), (0.5, 0.5));
+    assert_eq!(balance(0.0, 0.0), (0.5, 0.5));
+    assert_eq!(balance(f64::NAN, 1.0), (0.5, 0.5));
+}
