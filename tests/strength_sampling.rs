@@ -432,10 +432,7 @@ fn boxed(len: f64, medium: &str, lights: &str) -> mediabench::scene::Scene {
     mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
 }
 
-fn cfg_of(
-    profile: ProfileId,
-    sets: &[(&str, &str)],
-) -> mediabench::sampling::MethodConfig {
+fn cfg_of(profile: ProfileId, sets: &[(&str, &str)]) -> mediabench::sampling::MethodConfig {
     let mut cfg = mediabench::sampling::MethodConfig::new(profile);
     cfg.pov_version = "3.7".parse().unwrap();
     for (k, v) in sets {
@@ -467,14 +464,14 @@ fn the_bare_loop_sums_the_samples_of_the_estimate_it_replays() {
         let scene = boxed(1.5, medium, "");
         let cfg = cfg_of(
             profile,
-            &[("method", "1"), ("intervals", intervals), ("samples", samples)],
+            &[
+                ("method", "1"),
+                ("intervals", intervals),
+                ("samples", samples),
+            ],
         );
         let plan = Plan::new(&scene, &cfg).unwrap();
-        assert_eq!(
-            plan.intervals().len().to_string(),
-            intervals,
-            "{profile:?}"
-        );
+        assert_eq!(plan.intervals().len().to_string(), intervals, "{profile:?}");
         let mut ws = Workspace::new();
         for seed in 0..4 {
             let e = plan.estimate(Seeded::new(seed), &mut ws);
@@ -522,9 +519,15 @@ fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
     );
     let lit = Plan::new(&boxed(2.5, dense, spot), &cfg).unwrap();
     let w = lit.work();
-    assert!(w.emission && w.light_loop && w.shadow_media && w.lit_intervals, "{w:?}");
+    assert!(
+        w.emission && w.light_loop && w.shadow_media && w.lit_intervals,
+        "{w:?}"
+    );
     let w = Plan::new(&boxed(2.5, absorbing, ""), &cfg).unwrap().work();
-    assert!(!w.emission && !w.light_loop && w.shadow_media && !w.lit_intervals, "{w:?}");
+    assert!(
+        !w.emission && !w.light_loop && w.shadow_media && !w.lit_intervals,
+        "{w:?}"
+    );
     assert_eq!(lit.depth(), 2.5);
     let c = lit.control();
     assert_eq!(
@@ -560,7 +563,9 @@ fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
     // Sampled shadow rays: a lit scattering medium with a density; with
     // a plain colour the shadow ray's depth is exact.
     assert!(lit.shadow_estimated());
-    assert!(!Plan::new(&boxed(2.5, plain, spot), &cfg).unwrap().shadow_estimated());
+    assert!(!Plan::new(&boxed(2.5, plain, spot), &cfg)
+        .unwrap()
+        .shadow_estimated());
 }
 
 /// The builder forms of a configuration set what `settings.set` and the
@@ -579,7 +584,10 @@ fn configuration_builders_and_the_defaults_table() {
     assert_ne!(built, MethodConfig::new(ProfileId::Pov38));
     let sw = MethodConfig::new(ProfileId::Pov38).with_switch("chi2", "exact");
     assert_eq!(sw.switches.get("chi2").map(String::as_str), Some("exact"));
-    assert_eq!(sw.effective_switches().unwrap().get("chi2").as_deref(), Some("exact"));
+    assert_eq!(
+        sw.effective_switches().unwrap().get("chi2").as_deref(),
+        Some("exact")
+    );
     let v: mediabench::sampling::profile::PovVersion = "3.7".parse().unwrap();
     let doc = defaults_table(ProfileId::Doc36, v);
     assert!(doc.starts_with("defaults for "), "{doc}");
@@ -604,7 +612,8 @@ fn configuration_builders_and_the_defaults_table() {
 /// POV-Ray's `lgam` for x ≥ 1000 is Stirling's series to the 1/x⁵ term,
 /// whose truncation error there (about 1/(1680x⁷)) is far below an ulp:
 /// its value is ln Γ(x) to within rounding. References: ln((x−1)!) summed
-/// to 40 significant digits (Python's decimal, Σ ln k). Tolerance 1.5 ulp
+/// to 40 significant digits (Python's decimal, Σ ln k), rounded to the
+/// nearest double. Tolerance 1.5 ulp
 /// of the result (the function's own rounding is below 0.7 ulp at these
 /// points); a wrong coefficient sign moves the value by 2.6 ulp or more.
 /// chdtri reaches this branch from 2000 degrees of freedom on (lgam of
@@ -613,10 +622,10 @@ fn configuration_builders_and_the_defaults_table() {
 fn pov_lgam_is_stirlings_series_above_1000() {
     use mediabench::sampling::chi2::lgam_pov;
     let cases: [(f64, f64); 4] = [
-        (1000.0, 5905.220_423_209_181_211_826_076_912_361_44),
-        (1001.0, 5912.128_178_488_163_348_878_130_886_725_49),
-        (1024.0, 6071.280_412_944_450_660_954_037_619_535_15),
-        (1200.0, 7305.466_172_491_069_477_755_953_679_479_62),
+        (1000.0, 5905.220423209181),
+        (1001.0, 5912.128178488163),
+        (1024.0, 6071.28041294445),
+        (1200.0, 7305.466172491069),
     ];
     for (x, want) in cases {
         let got = lgam_pov(x);
@@ -670,8 +679,7 @@ fn exact_chdtri_above_1e8_degrees_of_freedom() {
 #[test]
 fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
     use mediabench::sampling::{Plan, Seeded, Workspace};
-    let text = format!(
-            r#"
+    let text = r#"
             [ray]
             origin = [0, 0, -1]
             direction = [0, 0, 1]
@@ -680,18 +688,20 @@ fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
             min = [-1, -1, 0]
             max = [1, 1, 2]
             [[media]]
-            scattering = {{ type = 4, color = [0.5, 0.3, 0.2] }}
+            scattering = { type = 4, color = [0.5, 0.3, 0.2] }
             [[media]]
-            scattering = {{ type = 4, color = [0.1, 0.4, 0.2] }}
+            scattering = { type = 4, color = [0.1, 0.4, 0.2] }
             absorption = 0.2
             [[lights]]
             type = "point"
             location = [0.7, 0.4, 0.6]
-            "#
-    );
-    let scene = mediabench::scene::format::parse_scene("<test>", &text, "t").unwrap();
+            "#;
+    let scene = mediabench::scene::format::parse_scene("<test>", text, "t").unwrap();
     let cases: [(ProfileId, &[(&str, &str)]); 6] = [
-        (ProfileId::Pov38, &[("method", "2"), ("samples", "5"), ("jitter", "0")]),
+        (
+            ProfileId::Pov38,
+            &[("method", "2"), ("samples", "5"), ("jitter", "0")],
+        ),
         (ProfileId::Corrected, &[("method", "4"), ("samples", "3")]),
         (ProfileId::Corrected, &[("method", "5"), ("samples", "3")]),
         (ProfileId::Corrected, &[("method", "6"), ("samples", "3")]),
@@ -704,7 +714,11 @@ fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
             let plan = Plan::new(&scene, &cfg).unwrap();
             plan.estimate(Seeded::new(seed), &mut Workspace::new())
         };
-        let tol = if profile == ProfileId::Pov38 { 1e-5 } else { 1e-12 };
+        let tol = if profile == ProfileId::Pov38 {
+            1e-5
+        } else {
+            1e-12
+        };
         for seed in 0..3 {
             let w = est("weighted", seed);
             let a = est("average", seed);
@@ -737,7 +751,11 @@ fn a_free_flight_without_extinction_is_uniform() {
     for pieces in [&none[..], &zero[..]] {
         let f = FreeFlight::new(pieces, 1.0, 3.0);
         for (u, t) in [(0.0, 1.0), (0.25, 1.5), (0.5, 2.0), (0.9, 2.8)] {
-            assert!((f.sample(u) - t).abs() < 1e-15, "sample({u}) = {}", f.sample(u));
+            assert!(
+                (f.sample(u) - t).abs() < 1e-15,
+                "sample({u}) = {}",
+                f.sample(u)
+            );
             assert_eq!(f.pdf(t), 0.5, "pdf({t})");
         }
     }
