@@ -282,3 +282,499 @@ fn base_samples_counts_the_minimum_passes_and_bounds_the_budget() {
         );
     }
 }
+
+/// A stream that counts the uniforms taken from it.
+struct Counting {
+    u: mediabench::sampling::Seeded,
+    n: u64,
+}
+
+impl mediabench::sampling::Uniform for Counting {
+    fn next(&mut self) -> f64 {
+        self.n += 1;
+        self.u.next()
+    }
+}
+
+/// The `draws` counter (the `draws` column: uniform numbers drawn) is the
+/// number of uniforms an estimate takes from its stream, for every method
+/// on every catalogue scene: POV-Ray's methods 1 to 3, and the whole-ray
+/// estimators 4 to 8, whose draws come both from their own samplers and
+/// from the transmittance estimators they call. Counted here by the
+/// stream itself, independently of the sampler's counters. Deterministic.
+#[test]
+fn draws_count_every_uniform_an_estimate_takes() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    let mut checked = 0;
+    let mut drawn = [0u64; 8];
+    for name in mediabench::scene::catalogue::names() {
+        let scene = mediabench::scene::catalogue::get(name).unwrap().unwrap();
+        for method in 1..=8 {
+            let (profile, samples) = if method <= 3 {
+                (ProfileId::Pov38, "2,8")
+            } else {
+                (ProfileId::Corrected, "2")
+            };
+            let mut cfg = MethodConfig::new(profile);
+            cfg.pov_version = "3.7".parse().unwrap();
+            cfg.settings.set("method", &method.to_string()).unwrap();
+            cfg.settings.set("samples", samples).unwrap();
+            let plan = Plan::new(&scene, &cfg).unwrap_or_else(|e| panic!("{name} {method}: {e}"));
+            let mut ws = Workspace::new();
+            for seed in 0..3 {
+                let mut u = Counting {
+                    u: Seeded::new(seed),
+                    n: 0,
+                };
+                let e = plan.estimate(&mut u, &mut ws);
+                assert_eq!(
+                    e.counters.draws, u.n,
+                    "{name}, method {method}, seed {seed}"
+                );
+                drawn[method - 1] += u.n;
+                checked += 1;
+            }
+        }
+    }
+    // Every method drew: none of the counts above was vacuous.
+    assert!(drawn.iter().all(|&n| n > 0), "{drawn:?}");
+    assert!(checked >= 8 * 3 * 10, "{checked}");
+}
+
+/// POV-Ray attenuates a light through atmospheric media (with
+/// `media_attenuation`) only when it lies farther than SHADOW_TOLERANCE
+/// (1e-3) from the sample; nearer, the light reaches the sample as it
+/// would without attenuation and no shadow ray is traced. Method 2 at
+/// jitter 0 with one sample takes its sample at a fixed point t; a point
+/// light placed exactly 1e-3 from it (across the ray, so the distance is
+/// computed exactly) is at the tolerance and is not attenuated: the
+/// estimate equals the one with `media_attenuation` off and traces no
+/// shadow ray. The same light at 2e-3 is attenuated (a shadow ray, and a
+/// smaller radiance), which shows the comparison can fail. Deterministic.
+#[test]
+fn atmospheric_shadow_rays_start_past_the_shadow_tolerance() {
+    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    use mediabench::scene::geometry::SHADOW_TOLERANCE;
+    let scene_with = |light_x: f64, t: f64, attenuation: bool| {
+        let text = format!(
+            r#"
+            [ray]
+            origin = [0, 0, 0]
+            direction = [0, 0, 1]
+            [container]
+            shape = "atmosphere"
+            depth = 2
+            [[media]]
+            absorption = 1
+            scattering = {{ type = 1, color = 0.5 }}
+            [[lights]]
+            type = "point"
+            location = [{light_x:?}, 0, {t:?}]
+            media_attenuation = {attenuation}
+            "#
+        );
+        mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+    };
+    let mut cfg = MethodConfig::new(ProfileId::Pov38);
+    cfg.pov_version = "3.7".parse().unwrap();
+    for (k, v) in [
+        ("method", "2"),
+        ("samples", "1,1"),
+        ("jitter", "0"),
+        ("intervals", "1"),
+    ] {
+        cfg.settings.set(k, v).unwrap();
+    }
+    let run = |light_x: f64, t: f64, attenuation: bool| {
+        let plan = Plan::new(&scene_with(light_x, t, attenuation), &cfg).unwrap();
+        let mut ws = Workspace::new();
+        ws.record_positions(true);
+        let e = plan.estimate(Seeded::new(5), &mut ws);
+        (e, ws.positions().to_vec())
+    };
+    // The sample's distance along the ray (the light's place does not
+    // move it).
+    let (_, at) = run(1.0, 1.0, false);
+    assert_eq!(at.len(), 1, "{at:?}");
+    let t = at[0];
+    assert!(t > 0.0 && t < 2.0, "{t}");
+    for (x, attenuated) in [(SHADOW_TOLERANCE, false), (2.0 * SHADOW_TOLERANCE, true)] {
+        let (on, pos) = run(x, t, true);
+        let (off, _) = run(x, t, false);
+        assert_eq!(pos, vec![t]);
+        assert!(off.radiance[0] > 0.0);
+        assert_eq!(off.counters.shadow_evals, 0);
+        if attenuated {
+            assert_eq!(on.counters.shadow_evals, 1, "light at {x}");
+            assert!(on.radiance[0] < off.radiance[0], "light at {x}");
+        } else {
+            assert_eq!(on.counters.shadow_evals, 0, "light at {x}");
+            assert_eq!(on.radiance, off.radiance, "light at {x}");
+        }
+    }
+}
+
+/// A box along the ray, [0, len] in z, with one medium given as TOML
+/// lines, and lights.
+fn boxed(len: f64, medium: &str, lights: &str) -> mediabench::scene::Scene {
+    let text = format!(
+        r#"
+        [ray]
+        origin = [0, 0, -1]
+        direction = [0, 0, 1]
+        [container]
+        shape = "box"
+        min = [-1, -1, 0]
+        max = [1, 1, {len:?}]
+        [[media]]
+        {medium}
+        {lights}
+        "#
+    );
+    mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+}
+
+fn cfg_of(profile: ProfileId, sets: &[(&str, &str)]) -> mediabench::sampling::MethodConfig {
+    let mut cfg = mediabench::sampling::MethodConfig::new(profile);
+    cfg.pov_version = "3.7".parse().unwrap();
+    for (k, v) in sets {
+        cfg.settings.set(k, v).unwrap();
+    }
+    cfg
+}
+
+/// The bench's bare loop (`Plan::bare`, docs/performance.md) takes the
+/// samples of the estimate whose work it replays and returns the sum of
+/// their first channel's source terms C and optical depths σ_t·ds (plus
+/// a term of order 1e-300 from its chain of exp calls, which keeps those
+/// calls from being optimised away and must stay negligible). Method 1
+/// with `samples n,n` (no stop rule) draws one uniform per sample and
+/// uses it as the position, as the bare loop does, so with the same
+/// stream both see the same samples, and the estimate's combination
+/// gives their sums back: one interval, Te = ΣC/n and
+/// T = e^{−Σσ_t·ds/n}; two intervals without extinction, Te = ΣC/n.
+/// (Two intervals make an odd number of exp calls in the chain.)
+/// Deterministic; the tolerance covers float32 profiles' rounding.
+#[test]
+fn the_bare_loop_sums_the_samples_of_the_estimate_it_replays() {
+    use mediabench::sampling::{Plan, Seeded, Workspace};
+    let cases = [
+        (ProfileId::Pov38, "absorption = 1\nemission = 1", "1", "5,5"),
+        (ProfileId::Pov361, "emission = 0.7", "2", "4,4"),
+    ];
+    for (profile, medium, intervals, samples) in cases {
+        let scene = boxed(1.5, medium, "");
+        let cfg = cfg_of(
+            profile,
+            &[
+                ("method", "1"),
+                ("intervals", intervals),
+                ("samples", samples),
+            ],
+        );
+        let plan = Plan::new(&scene, &cfg).unwrap();
+        assert_eq!(plan.intervals().len().to_string(), intervals, "{profile:?}");
+        let mut ws = Workspace::new();
+        for seed in 0..4 {
+            let e = plan.estimate(Seeded::new(seed), &mut ws);
+            let work = plan.work_of_last(&ws);
+            let n = f64::from(work.taken[0]);
+            let want = n * e.radiance[0] - n * e.transmittance[0].ln();
+            let got = plan.bare(Seeded::new(seed), &mut ws, &work);
+            assert!(
+                (got - want).abs() <= 1e-5 * want.abs() && want > 0.0,
+                "{profile:?} seed {seed}: bare {got}, the estimate's sums {want}"
+            );
+        }
+    }
+}
+
+/// What a plan reports about itself: the terms its rays evaluate, the
+/// controlling medium's settings and every medium's, the effective
+/// switches, method 3's aa_threshold, the stop rule (computed whenever
+/// max samples exceed min samples, active only for methods 1 and 2),
+/// whether lit samples carry sampled shadow rays, and the media
+/// segment's length.
+#[test]
+fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
+    use mediabench::sampling::Plan;
+    let spot = r#"
+        [[lights]]
+        type = "spot"
+        location = [0, 3, 0.5]
+        point_at = [0, 0, 0.5]
+        radius = 10
+        falloff = 20
+    "#;
+    let dense = "scattering = { type = 1, color = 0.5 }\nemission = 0.1\n\
+                 [[media.density]]\npattern = \"gradient\"\nvector = [0, 0, 1]";
+    let plain = "scattering = { type = 1, color = 0.5 }";
+    let absorbing = "absorption = 0.5";
+    let cfg = cfg_of(
+        ProfileId::Pov38,
+        &[
+            ("method", "1"),
+            ("samples", "3,9"),
+            ("aa_threshold", "0.2"),
+            ("jitter", "0.25"),
+        ],
+    );
+    let lit = Plan::new(&boxed(2.5, dense, spot), &cfg).unwrap();
+    let w = lit.work();
+    assert!(
+        w.emission && w.light_loop && w.shadow_media && w.lit_intervals,
+        "{w:?}"
+    );
+    let w = Plan::new(&boxed(2.5, absorbing, ""), &cfg).unwrap().work();
+    assert!(
+        !w.emission && !w.light_loop && w.shadow_media && !w.lit_intervals,
+        "{w:?}"
+    );
+    assert_eq!(lit.depth(), 2.5);
+    let c = lit.control();
+    assert_eq!(
+        (c.samples_min, c.samples_max, c.jitter, c.aa_threshold),
+        (3, 9, 0.25, 0.2)
+    );
+    assert_eq!(lit.settings().len(), 1);
+    assert_eq!(lit.settings()[0], *c);
+    assert_eq!(*lit.switches(), cfg.effective_switches().unwrap());
+    let m3 = Plan::new(
+        &boxed(2.5, dense, spot),
+        &cfg_of(
+            ProfileId::Pov38,
+            &[("method", "3"), ("samples", "3,9"), ("aa_threshold", "0.2")],
+        ),
+    )
+    .unwrap();
+    assert_eq!(m3.aa_threshold(), 0.2);
+    // The stop rule: computed for methods 1 and 3 when max > min, run by
+    // method 1 only; none at max = min.
+    let rule = lit.stop_rule().expect("a stop rule at samples 3,9");
+    assert_eq!((rule.max, rule.thresholds.len()), (9, 9));
+    assert_eq!(lit.active_stop_rule(), Some(rule));
+    assert_eq!(m3.stop_rule().map(|r| r.max), Some(9));
+    assert_eq!(m3.active_stop_rule(), None);
+    let fixed = Plan::new(
+        &boxed(2.5, dense, spot),
+        &cfg_of(ProfileId::Pov38, &[("method", "1"), ("samples", "3,3")]),
+    )
+    .unwrap();
+    assert_eq!(fixed.stop_rule(), None);
+    assert_eq!(fixed.active_stop_rule(), None);
+    // Sampled shadow rays: a lit scattering medium with a density; with
+    // a plain colour the shadow ray's depth is exact.
+    assert!(lit.shadow_estimated());
+    assert!(!Plan::new(&boxed(2.5, plain, spot), &cfg)
+        .unwrap()
+        .shadow_estimated());
+}
+
+/// The builder forms of a configuration set what `settings.set` and the
+/// switch overrides set, and the defaults table marks exactly the
+/// keywords whose effective default differs from the 3.6 documentation's.
+#[test]
+fn configuration_builders_and_the_defaults_table() {
+    use mediabench::sampling::{defaults_table, MethodConfig};
+    let built = MethodConfig::new(ProfileId::Pov38)
+        .with("method", "2")
+        .with("samples", "4,12");
+    let mut by_hand = MethodConfig::new(ProfileId::Pov38);
+    by_hand.settings.set("method", "2").unwrap();
+    by_hand.settings.set("samples", "4,12").unwrap();
+    assert_eq!(built, by_hand);
+    assert_ne!(built, MethodConfig::new(ProfileId::Pov38));
+    let sw = MethodConfig::new(ProfileId::Pov38).with_switch("chi2", "exact");
+    assert_eq!(sw.switches.get("chi2").map(String::as_str), Some("exact"));
+    assert_eq!(
+        sw.effective_switches().unwrap().get("chi2").as_deref(),
+        Some("exact")
+    );
+    let v: mediabench::sampling::profile::PovVersion = "3.7".parse().unwrap();
+    let doc = defaults_table(ProfileId::Doc36, v);
+    assert!(doc.starts_with("defaults for "), "{doc}");
+    let mut marked = 0;
+    for profile in [ProfileId::Doc36, ProfileId::Pov38, ProfileId::Pov361] {
+        let t = defaults_table(profile, v);
+        let rows: Vec<&str> = t.lines().skip(2).collect();
+        assert_eq!(rows.len(), 9, "{t}");
+        for row in rows {
+            let f: Vec<&str> = row.split_whitespace().collect();
+            let differs = f[1] != f[2];
+            assert_eq!(row.ends_with("<- differs"), differs, "{profile:?}: {row}");
+            marked += usize::from(differs);
+        }
+        if profile == ProfileId::Doc36 {
+            assert!(!t.contains("differs"), "{t}");
+        }
+    }
+    assert!(marked > 0, "no profile differs from the 3.6 documentation");
+}
+
+/// POV-Ray's `lgam` for x ≥ 1000 is Stirling's series to the 1/x⁵ term,
+/// whose truncation error there (about 1/(1680x⁷)) is far below an ulp:
+/// its value is ln Γ(x) to within rounding. References: ln((x−1)!) summed
+/// to 40 significant digits (Python's decimal, Σ ln k), rounded to the
+/// nearest double. Tolerance 1.5 ulp
+/// of the result (the function's own rounding is below 0.7 ulp at these
+/// points); a wrong coefficient sign moves the value by 2.6 ulp or more.
+/// chdtri reaches this branch from 2000 degrees of freedom on (lgam of
+/// df/2); no vector of tests/chi2.rs goes there.
+#[test]
+fn pov_lgam_is_stirlings_series_above_1000() {
+    use mediabench::sampling::chi2::lgam_pov;
+    let cases: [(f64, f64); 4] = [
+        (1000.0, 5905.220423209181),
+        (1001.0, 5912.128178488163),
+        (1024.0, 6071.28041294445),
+        (1200.0, 7305.466172491069),
+    ];
+    for (x, want) in cases {
+        let got = lgam_pov(x);
+        let ulp = f64::from_bits(want.to_bits() + 1) - want;
+        assert!(
+            (got - want).abs() <= 1.5 * ulp,
+            "lgam({x}) = {got}, ln Γ = {want} ({:.2} ulp)",
+            (got - want) / ulp
+        );
+    }
+}
+
+/// Above 1e8 degrees of freedom the exact chi-square quantile is the
+/// Wilson–Hilferty approximation, whose relative error there is below
+/// 1e-12. Independently of it, the Cornish–Fisher expansion of the
+/// upper-y quantile, df + z√(2df) + (2/3)(z² − 1) + (z³ − 7z)/(9√(2df))
+/// (z the upper-y normal quantile), is accurate to about 1e-13 relative
+/// at these df (its next term is O(1/df)). Tolerance 5e-12 relative; the
+/// smallest wrong form (1 + d for 1 − d) moves the value by 3e-9 relative
+/// at df = 2e8 and 7e-10 at 1e9.
+#[test]
+fn exact_chdtri_above_1e8_degrees_of_freedom() {
+    use mediabench::sampling::chi2::chdtri_exact;
+    use statrs::distribution::{ContinuousCDF, Normal};
+    let normal = Normal::new(0.0, 1.0).unwrap();
+    for df in [2e8f64, 1e9] {
+        for y in [0.05, 0.5, 0.9, 1e-6] {
+            let z = normal.inverse_cdf(1.0 - y);
+            let s = (2.0 * df).sqrt();
+            let want = df + z * s + 2.0 / 3.0 * (z * z - 1.0) + (z.powi(3) - 7.0 * z) / (9.0 * s);
+            let got = chdtri_exact(df, y).unwrap();
+            assert!(
+                ((got - want) / want).abs() <= 5e-12,
+                "chdtri({df}, {y}) = {got}, Cornish–Fisher {want}"
+            );
+        }
+    }
+}
+
+/// Two ways to combine the phase functions of several scattering media
+/// (`phase_mix`, docs/povray-media.md §6.2): `weighted` gives the light
+/// term Σ_m σ_s,m·k_m(α), `average` gives (Σ_m σ_s,m)·(Σ_m k_m(α))/M for
+/// M media. Where every medium has the same phase function the two are
+/// the same number: (Σσ_s)·(M·k)/M. Two Rayleigh media (not isotropic,
+/// so k varies with the angle to the light) and a point light off the
+/// ray, under POV-Ray's method 2 at jitter 0 and under every whole-ray
+/// estimator with the same stream: the estimates agree to rounding
+/// (1e-12 relative; 1e-5 under pov-3.8, whose arithmetic is float32), and
+/// are positive (nothing emits: the radiance is the
+/// light term). Deterministic.
+#[test]
+fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
+    use mediabench::sampling::{Plan, Seeded, Workspace};
+    let text = r#"
+            [ray]
+            origin = [0, 0, -1]
+            direction = [0, 0, 1]
+            [container]
+            shape = "box"
+            min = [-1, -1, 0]
+            max = [1, 1, 2]
+            [[media]]
+            scattering = { type = 4, color = [0.5, 0.3, 0.2] }
+            [[media]]
+            scattering = { type = 4, color = [0.1, 0.4, 0.2] }
+            absorption = 0.2
+            [[lights]]
+            type = "point"
+            location = [0.7, 0.4, 0.6]
+            "#;
+    let scene = mediabench::scene::format::parse_scene("<test>", text, "t").unwrap();
+    let cases: [(ProfileId, &[(&str, &str)]); 6] = [
+        (
+            ProfileId::Pov38,
+            &[("method", "2"), ("samples", "5"), ("jitter", "0")],
+        ),
+        (ProfileId::Corrected, &[("method", "4"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "5"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "6"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "7"), ("samples", "3")]),
+        (ProfileId::Corrected, &[("method", "8"), ("samples", "3")]),
+    ];
+    for (profile, sets) in cases {
+        let est = |mix: &str, seed: u64| {
+            let cfg = cfg_of(profile, sets).with_switch("phase_mix", mix);
+            let plan = Plan::new(&scene, &cfg).unwrap();
+            plan.estimate(Seeded::new(seed), &mut Workspace::new())
+        };
+        let tol = if profile == ProfileId::Pov38 {
+            1e-5
+        } else {
+            1e-12
+        };
+        for seed in 0..3 {
+            let w = est("weighted", seed);
+            let a = est("average", seed);
+            for c in 0..3 {
+                let (x, y) = (w.radiance[c], a.radiance[c]);
+                assert!(
+                    (x - y).abs() <= tol * y.abs() && y > 0.0,
+                    "{profile:?} {sets:?} seed {seed} channel {c}: weighted {x}, average {y}"
+                );
+            }
+        }
+    }
+}
+
+/// A free flight over a segment where the majorant is 0 has no
+/// collisions to sample: it falls back to the uniform distribution on
+/// [a, b], sample(u) = a + u·(b − a) with pdf 1/(b − a), so that the
+/// estimators that use it still cover the segment. Its pdf integrates
+/// to 1 and its sample is the inverse of its CDF.
+#[test]
+fn a_free_flight_without_extinction_is_uniform() {
+    use mediabench::sampling::modern::FreeFlight;
+    use mediabench::transmittance::Piece;
+    let none: [Piece; 0] = [];
+    let zero = [Piece {
+        t0: 0.0,
+        t1: 5.0,
+        mu: 0.0,
+    }];
+    for pieces in [&none[..], &zero[..]] {
+        let f = FreeFlight::new(pieces, 1.0, 3.0);
+        for (u, t) in [(0.0, 1.0), (0.25, 1.5), (0.5, 2.0), (0.9, 2.8)] {
+            assert!(
+                (f.sample(u) - t).abs() < 1e-15,
+                "sample({u}) = {}",
+                f.sample(u)
+            );
+            assert_eq!(f.pdf(t), 0.5, "pdf({t})");
+        }
+    }
+}
+
+/// The balance heuristic's weights pe/(pe + pd) and pd/(pe + pd) sum to
+/// 1; where a pdf is infinite (a delta-like density) the technique whose
+/// pdf is infinite takes the whole weight, and where both are infinite
+/// (or the sum is not a number) the weights are one half each.
+#[test]
+fn balance_weights_at_infinite_pdfs() {
+    use mediabench::sampling::modern::balance;
+    let inf = f64::INFINITY;
+    assert_eq!(balance(1.0, 3.0), (0.25, 0.75));
+    assert_eq!(balance(inf, 2.0), (1.0, 0.0));
+    assert_eq!(balance(2.0, inf), (0.0, 1.0));
+    assert_eq!(balance(inf, inf), (0.5, 0.5));
+    assert_eq!(balance(0.0, 0.0), (0.5, 0.5));
+    assert_eq!(balance(f64::NAN, 1.0), (0.5, 0.5));
+}
