@@ -316,7 +316,11 @@ fn the_cylinder_interval_holds_every_lit_point_on_oblique_rays() {
     }
     // Enough lit points, and enough of them on rays that start behind the
     // light's plane, where the entry's axial coordinate is negative.
-    assert!(lit_points > 2_000 && behind_lit > 800, "{lit_points} {behind_lit}");
+    assert!(
+        lit_points > 2_000 && behind_lit > 800,
+        "{lit_points} {behind_lit}"
+    );
+}
 
 /// The spot cone's tangent tolerance is open at its far end: POV-Ray's
 /// `ComputeSpotLightInterval` takes a ray whose discriminant d lies in

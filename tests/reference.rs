@@ -1569,5 +1569,8 @@ fn the_error_estimate_bounds_the_error_at_a_loose_tolerance() {
             coarser += 1;
         }
     }
-    assert!(scenes > 30 && coarser >= 5, "{coarser} of {scenes} scenes coarser");
+    assert!(
+        scenes > 30 && coarser >= 5,
+        "{coarser} of {scenes} scenes coarser"
+    );
 }
