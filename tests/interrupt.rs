@@ -42,22 +42,36 @@ fn quick(dir: &Path, out: &str) {
 }
 
 /// Starts a long run into `out` (the full nightly, many trials).
+///
+/// The child's SIGINT is set to its default action before the exec: a
+/// process started from a background job of a shell without job control
+/// (`cmd &` in a script, `nohup`) inherits SIGINT ignored, and the run
+/// would then finish whatever the test sends, as `mediabench run` would
+/// for its user in the same place.
 fn long_run(dir: &Path, out: &str) -> std::process::Child {
+    use std::os::unix::process::CommandExt;
     let exp = common::fixture("../../experiments/nightly.toml");
-    Command::new(bin())
-        .args([
-            "run",
-            exp.to_str().unwrap(),
-            "--trials",
-            "2000",
-            "--out",
-            out,
-        ])
-        .current_dir(dir)
-        .stdout(Stdio::null())
-        .stderr(Stdio::null())
-        .spawn()
-        .unwrap()
+    let mut cmd = Command::new(bin());
+    // SAFETY: `signal` is async-signal-safe, as a pre_exec hook requires.
+    unsafe {
+        cmd.pre_exec(|| {
+            libc::signal(libc::SIGINT, libc::SIG_DFL);
+            Ok(())
+        });
+    }
+    cmd.args([
+        "run",
+        exp.to_str().unwrap(),
+        "--trials",
+        "2000",
+        "--out",
+        out,
+    ])
+    .current_dir(dir)
+    .stdout(Stdio::null())
+    .stderr(Stdio::null())
+    .spawn()
+    .unwrap()
 }
 
 /// Waits until a staging directory for `out` exists (the run has started
