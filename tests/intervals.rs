@@ -148,6 +148,48 @@ fn the_36_lit_interval_bug_keeps_missed_cones() {
     assert!(!segs[1].lit);
 }
 
+/// An oblique ray from a random origin in [−3, 3]³ with a random direction,
+/// in a large absorbing box, and a `kind` light ("spot" or "cylinder") at a
+/// fixed place whose falloff is drawn from `falloff` (radius half of it):
+/// the cases of the two interval tests below, drawn from `r` in that order.
+fn oblique(
+    r: &mut impl FnMut(f64, f64) -> f64,
+    kind: &str,
+    falloff: (f64, f64),
+) -> (
+    mediabench::scene::Ray,
+    mediabench::scene::light::PreparedLight,
+    f64,
+) {
+    let (ox, oy, oz) = (r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
+    let (dx, dy, dz) = (r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
+    let falloff = r(falloff.0, falloff.1);
+    let text = format!(
+        r#"
+        [ray]
+        origin = [{ox}, {oy}, {oz}]
+        direction = [{dx}, {dy}, {dz}]
+        [container]
+        shape = "box"
+        min = [-50, -50, -50]
+        max = [50, 50, 50]
+        [[media]]
+        absorption = 0.1
+        [[lights]]
+        type = "{kind}"
+        location = [0.3, -0.2, 0.1]
+        point_at = [1.0, 2.0, 0.5]
+        radius = {}
+        falloff = {falloff}
+        "#,
+        0.5 * falloff
+    );
+    let s = common::scene_from(&text);
+    let ray = s.segment(2e10).unwrap().ray;
+    let light = mediabench::scene::light::PreparedLight::new(s.lights[0].clone());
+    (ray, light, falloff)
+}
+
 /// The spot cone interval against a per-point cone test, on rays in
 /// general position (oblique to the axis, from inside and outside the
 /// cone, towards and away from it): the catalogue's spot rays cross the
@@ -164,37 +206,11 @@ fn the_36_lit_interval_bug_keeps_missed_cones() {
 fn the_spot_interval_is_the_forward_nappe_on_oblique_rays() {
     use mediabench::sampling::intervals::spot_interval;
     use mediabench::sampling::{Seeded, Uniform};
-    use mediabench::scene::light::PreparedLight;
     let mut u = Seeded::new(41);
     let mut r = |lo: f64, hi: f64| lo + (hi - lo) * u.next();
     let (mut checked, mut lit_points, mut rays_lit) = (0, 0, 0);
     for case in 0..300 {
-        let (ox, oy, oz) = (r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
-        let (dx, dy, dz) = (r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
-        let falloff = r(10.0, 60.0);
-        let text = format!(
-            r#"
-            [ray]
-            origin = [{ox}, {oy}, {oz}]
-            direction = [{dx}, {dy}, {dz}]
-            [container]
-            shape = "box"
-            min = [-50, -50, -50]
-            max = [50, 50, 50]
-            [[media]]
-            absorption = 0.1
-            [[lights]]
-            type = "spot"
-            location = [0.3, -0.2, 0.1]
-            point_at = [1.0, 2.0, 0.5]
-            radius = {}
-            falloff = {falloff}
-            "#,
-            0.5 * falloff
-        );
-        let s = common::scene_from(&text);
-        let ray = s.segment(2e10).unwrap().ray;
-        let light = PreparedLight::new(s.lights[0].clone());
+        let (ray, light, falloff) = oblique(&mut r, "spot", (10.0, 60.0));
         let cos_f = (falloff.to_radians()).cos();
         let iv = spot_interval(&ray, &light);
         let mut any = false;
@@ -250,37 +266,11 @@ fn the_spot_interval_is_the_forward_nappe_on_oblique_rays() {
 fn the_cylinder_interval_holds_every_lit_point_on_oblique_rays() {
     use mediabench::sampling::intervals::cylinder_interval;
     use mediabench::sampling::{Seeded, Uniform};
-    use mediabench::scene::light::PreparedLight;
     let mut u = Seeded::new(43);
     let mut r = |lo: f64, hi: f64| lo + (hi - lo) * u.next();
     let (mut rays, mut lit_points, mut behind_lit) = (0, 0, 0);
     while rays < 300 {
-        let (ox, oy, oz) = (r(-3.0, 3.0), r(-3.0, 3.0), r(-3.0, 3.0));
-        let (dx, dy, dz) = (r(-1.0, 1.0), r(-1.0, 1.0), r(-1.0, 1.0));
-        let falloff = r(0.3, 2.0);
-        let text = format!(
-            r#"
-            [ray]
-            origin = [{ox}, {oy}, {oz}]
-            direction = [{dx}, {dy}, {dz}]
-            [container]
-            shape = "box"
-            min = [-50, -50, -50]
-            max = [50, 50, 50]
-            [[media]]
-            absorption = 0.1
-            [[lights]]
-            type = "cylinder"
-            location = [0.3, -0.2, 0.1]
-            point_at = [1.0, 2.0, 0.5]
-            radius = {}
-            falloff = {falloff}
-            "#,
-            0.5 * falloff
-        );
-        let s = common::scene_from(&text);
-        let ray = s.segment(2e10).unwrap().ray;
-        let light = PreparedLight::new(s.lights[0].clone());
+        let (ray, light, falloff) = oblique(&mut r, "cylinder", (0.3, 2.0));
         if ray.direction.dot(light.axis) <= 0.0 {
             continue;
         }
