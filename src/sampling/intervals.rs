@@ -14,7 +14,7 @@ pub const MAX_DISTANCE: f64 = 1.0e7;
 /// POV-Ray's `SMALL_TOLERANCE`.
 pub const SMALL_TOLERANCE: f64 = 1.0e-3;
 /// POV-Ray's `EPSILON`.
-pub const EPSILON: f64 = 1.0e-10;
+pub use crate::scene::geometry::POV_EPSILON as EPSILON;
 
 /// A lit or unlit piece of the ray (POV-Ray's `LitInterval`).
 #[derive(Clone, Copy, Debug, PartialEq)]

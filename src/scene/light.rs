@@ -11,7 +11,7 @@ use crate::color::Rgb;
 
 /// POV-Ray's `EPSILON`: light colours below it in every channel count as
 /// no light at all (no shadow ray is cast).
-pub const LIGHT_EPSILON: f64 = 1.0e-10;
+pub const LIGHT_EPSILON: f64 = crate::scene::geometry::POV_EPSILON;
 
 /// The kind of light and its shape parameters.
 #[derive(Clone, Debug, PartialEq)]
