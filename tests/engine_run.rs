@@ -67,6 +67,14 @@ fn rows(path: &Path) -> Vec<BTreeMap<String, String>> {
         .collect()
 }
 
+/// timing.csv's `engine_ns_per_ray` of `absemit/m2@povray` in `dir`.
+fn engine_ns(dir: &Path) -> f64 {
+    let timing = rows(&dir.join("timing.csv"));
+    row(&timing, "absemit/m2@povray")["engine_ns_per_ray"]
+        .parse()
+        .unwrap()
+}
+
 fn row<'a>(rows: &'a [BTreeMap<String, String>], cell: &str) -> &'a BTreeMap<String, String> {
     rows.iter()
         .find(|r| r["cell"] == cell)
@@ -210,7 +218,10 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
     );
 
     // Two engine runs are paired: the same data, so compare exits 0,
-    // and its samples test is skipped on the engine cells.
+    // and its samples test is skipped on the engine cells. The data are
+    // compared with --no-time: the model cells' times are measurements of
+    // two runs on whatever else the machine is doing, and the time gate's
+    // false-alarm rate has its own tests (tests/timing.rs, tests/compare.rs).
     for f in ["summary.csv", "trial-errors.csv"] {
         assert_eq!(
             std::fs::read(a.join(f)).unwrap(),
@@ -219,14 +230,33 @@ fn engine_cells_run_beside_the_model_and_compare_skips_their_samples() {
         );
     }
     let (sa, sb) = (a.display().to_string(), b.display().to_string());
-    let o = common::mediabench(&["compare", &sa, &sb], &dir);
+    let o = common::mediabench(&["compare", &sa, &sb, "--no-time"], &dir);
     assert_eq!(
         o.status.code(),
         Some(0),
-        "{}",
+        "{}\n{}",
+        String::from_utf8_lossy(&o.stdout),
         String::from_utf8_lossy(&o.stderr)
     );
     let cmp = rows(&b.join("compare.csv"));
+    assert!(
+        cmp.iter().all(|r| r["metric"] != "time"),
+        "--no-time leaves time out"
+    );
+
+    // With time, an engine cell's time row shows both runs' timing-render
+    // estimates and says why it is not tested (one estimate, no batches).
+    common::mediabench(&["compare", &sa, &sb], &dir);
+    let timed = rows(&b.join("compare.csv"));
+    let t = timed
+        .iter()
+        .find(|r| r["cell"] == "absemit/m2@povray" && r["metric"] == "time")
+        .expect("an engine cell's time row");
+    let ns = |k: &str| -> f64 { t[k].parse().unwrap_or_else(|_| panic!("{t:?}")) };
+    assert_eq!(ns("base"), engine_ns(&a), "{t:?}");
+    assert_eq!(ns("cand"), engine_ns(&b), "{t:?}");
+    assert_eq!(t["p_value"], "", "{t:?}");
+    assert!(t["note"].starts_with("not tested: an engine cell"), "{t:?}");
     let samples: Vec<_> = cmp
         .iter()
         .filter(|r| r["cell"].ends_with("@povray") && r["metric"] == "samples")

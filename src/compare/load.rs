@@ -76,6 +76,9 @@ pub struct CellData {
     pub batch_ref: Option<Vec<f64>>,
     /// timing.csv's `batch_ref_ns` (the reference's CPU ns per unit).
     pub ref_ns: Option<Vec<f64>>,
+    /// timing.csv's `engine_ns_per_ray`: an engine cell's time per ray,
+    /// one estimate from its two timing renders (no batches).
+    pub engine_ns: Option<f64>,
     /// The exact work of the cell's timing stream (timing.csv's cost
     /// columns), when the file has it.
     pub cost: Option<Cost>,
@@ -578,6 +581,7 @@ fn read_timing(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
     let optional = |name: &str| t.headers.iter().position(|h| h == name);
     let refs = optional("batch_ref_per_ray");
     let ref_ns = optional("batch_ref_ns");
+    let engine_ns = optional("engine_ns_per_ray");
     let cost_cols = [
         optional("cost_rays"),
         optional("cost_samples"),
@@ -595,6 +599,19 @@ fn read_timing(path: &Path, out: &mut ResultsDir) -> Result<(), CompareError> {
         }
         if let Some(i) = ref_ns {
             d.ref_ns = Some(finite_list(path, line, "batch_ref_ns", get(i))?);
+        }
+        if let Some(i) = engine_ns {
+            d.engine_ns = match finite_list(path, line, "engine_ns_per_ray", get(i))?[..] {
+                [] => None,
+                [v] => Some(v),
+                _ => {
+                    return Err(bad(format!(
+                        "{}:{line}: column `engine_ns_per_ray`: `{}` is not one time",
+                        path.display(),
+                        get(i)
+                    )))
+                }
+            };
         }
         if let [Some(r), Some(s), Some(de), Some(l)] = cost_cols {
             if !get(r).is_empty() {

@@ -355,6 +355,13 @@ pub fn time_sides(b: &CellData, c: &CellData) -> Option<(runnoise::Side, runnois
 /// `drift` estimated over every tested cell of the comparison.
 fn timing(b: &CellData, c: &CellData, drift: Option<runnoise::Drift>) -> Row {
     let mut r = row(&b.id, "time");
+    if !b.engine.is_empty() || !c.engine.is_empty() {
+        if let (Some(x), Some(y)) = (b.engine_ns, c.engine_ns) {
+            values(&mut r, x, y);
+        }
+        r.note = "not tested: an engine cell's time per ray is one estimate per run from two timing renders (timing.csv's engine_ns_per_ray), with no batches to test".into();
+        return r;
+    }
     let (tb, tc) = match time_batches(b, c) {
         Ok((tb, tc, note)) => {
             r.note = note;
