@@ -1,11 +1,13 @@
 //! ns per estimate of every transmittance estimator (docs/transmittance.md)
 //! on two canonical cells, and the bare loop of the same lookups, draws,
 //! logarithms and exponentials at the estimate's own lookup positions
-//! (`bench::bare_transmittance_at`); `mediabench bench` prints
-//! the ratios from interleaved measurements (docs/performance.md).
+//! (`bench::bare_transmittance_at`), and, for the estimators that have
+//! one, the flat loop without the harness (`bench::flat`);
+//! `mediabench bench` prints the ratios from interleaved measurements
+//! (docs/performance.md).
 
 use criterion::{criterion_group, criterion_main, BenchmarkId, Criterion};
-use mediabench::bench::{bare_transmittance_at, record, TWork, BENCH_SEED};
+use mediabench::bench::{bare_transmittance_at, flat, record, TWork, BENCH_SEED};
 use mediabench::canonical::Profile;
 use mediabench::sampling::Seeded;
 use mediabench::transmittance::{Budget, Piece, Problem, REGISTRY};
@@ -73,6 +75,19 @@ fn estimators(c: &mut Criterion) {
                     ))
                 })
             });
+            if let Some(f) = flat::flat(e.name).filter(|_| flat::applies(&p)) {
+                let mut u = Seeded::new(BENCH_SEED);
+                let mut k = 0;
+                g.bench_function(BenchmarkId::new(format!("{cell}-flat"), e.name), |b| {
+                    b.iter(|| {
+                        if k == RUN {
+                            (u, k) = (Seeded::new(BENCH_SEED), 0);
+                        }
+                        k += 1;
+                        black_box(f(&p, &mut u))
+                    })
+                });
+            }
         }
     }
     g.finish();

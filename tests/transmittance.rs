@@ -232,8 +232,13 @@ fn free_flight_distances_pass_a_chi_square_test() {
         let mut u = Seeded::new(4242 + ci as u64);
         for _ in 0..n {
             let mut l = transmittance::Lookups::new(&sigma, Budget::default());
-            let mut f = flights::at_majorant(&p);
-            match f.next(&mut u, &mut l) {
+            // The first collision of the walker the trackers use.
+            let mut first = None;
+            flights::walk_majorant(&p, &mut u, &mut l, |_, _, c| {
+                first = Some(c);
+                false
+            });
+            match first {
                 Some(c) => counts[((c.t / 2.0 * cells as f64) as usize).min(cells - 1)] += 1,
                 None => counts[cells] += 1,
             }

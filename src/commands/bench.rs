@@ -2,7 +2,7 @@
 //! cost of its density and source evaluations (docs/performance.md).
 
 use anyhow::Result;
-use mediabench::bench::{overhead, transmittance_overheads as overheads_t, Case};
+use mediabench::bench::{flat, overhead, transmittance_overheads as overheads_t, Case};
 use mediabench::sampling::{MethodConfig, Plan, ProfileId};
 use mediabench::scene::catalogue;
 
@@ -100,9 +100,11 @@ const CELLS: &[(&str, f64, f64)] = &[
 
 /// Each transmittance estimator's time per estimate against the bare loop
 /// of its own lookups (at its own positions), draws, logarithms and
-/// exponentials (target 1.15), with the quartiles of the per-round ratios,
-/// and, in the last two columns, against the bare loop that walks the
-/// segment in order (docs/performance.md). Every cell and estimator is
+/// exponentials (target 1.15), with the quartiles of the per-round ratios;
+/// against the bare loop that walks the segment in order; and, where the
+/// estimator has a flat loop (`bench::flat`), that loop's time and the
+/// ratio split at it: estimate/flat (the harness) and flat/bare (the
+/// estimator's own arithmetic) (docs/performance.md). Every cell and estimator is
 /// measured in one rotation of `rounds` rounds
 /// (`bench::transmittance_overheads`).
 fn transmittance(rounds: usize, per_block: usize) {
@@ -144,12 +146,13 @@ fn transmittance(rounds: usize, per_block: usize) {
                 est: e.as_ref(),
                 problem: p,
                 flights: row.flights,
+                flat: flat::flat(row.name).filter(|_| flat::applies(p)),
             })
         })
         .collect();
     let measured = overheads_t(&cases, rounds, per_block);
     println!(
-        "\n{:<16} {:<26} {:>8} {:>9} {:>9} {:>7} {:>13} {:>7}  {:<8} {:>9} {:>7}",
+        "\n{:<16} {:<26} {:>8} {:>9} {:>9} {:>7} {:>13} {:>7}  {:<8} {:>9} {:>7} {:>9} {:>8} {:>6}",
         "cell",
         "estimator",
         "lookups",
@@ -160,12 +163,20 @@ fn transmittance(rounds: usize, per_block: usize) {
         "target",
         "",
         "walk ns",
-        "ratio"
+        "ratio",
+        "flat ns",
+        "harness",
+        "arith."
     );
     for (i, o) in measured.iter().enumerate() {
         let (cell, e) = (&setups[i / ests.len()].0, &REGISTRY[i % ests.len()]);
+        let split = |f: fn(&mediabench::bench::FlatSplit) -> f64, digits: usize| {
+            o.flat
+                .as_ref()
+                .map_or("-".to_string(), |x| format!("{:.*}", digits, f(x)))
+        };
         println!(
-            "{:<16} {:<26} {:>8.1} {:>9.1} {:>9.1} {:>7.3} {:>6.3}-{:<6.3} {:>7}  {:<8} {:>9.1} {:>7.3}",
+            "{:<16} {:<26} {:>8.1} {:>9.1} {:>9.1} {:>7.3} {:>6.3}-{:<6.3} {:>7}  {:<8} {:>9.1} {:>7.3} {:>9} {:>8} {:>6}",
             cell,
             e.name,
             o.lookups,
@@ -177,7 +188,10 @@ fn transmittance(rounds: usize, per_block: usize) {
             "1.15",
             if o.ratio <= 1.15 { "met" } else { "NOT met" },
             o.walk_ns,
-            o.walk_ratio
+            o.walk_ratio,
+            split(|x| x.flat_ns, 1),
+            split(|x| x.harness, 3),
+            split(|x| x.arithmetic, 3)
         );
     }
 }

@@ -9,13 +9,80 @@ use crate::uniform::Uniform;
 
 /// A tentative collision: its position, the index of its piece, the
 /// rate the flight ran at there and its reciprocal (computed once per
-/// piece, so that estimators multiply instead of dividing per collision).
+/// piece, so that estimators multiply instead of dividing per collision),
+/// and the rate's optical depth from a to it.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Collision {
     pub t: f64,
     pub piece: usize,
     pub rate: f64,
     pub inv_rate: f64,
+    pub done: f64,
+}
+
+/// Walks the tentative collisions of flights over `p`'s segment at
+/// `rate` (as [`Flights`]), calling `visit` at each in order with the
+/// counter and the stream; `visit` returns false to stop the walk there (an estimator at its budget).
+/// True when `visit` stopped it, false when the flights passed b.
+///
+/// The same collisions, draws and arithmetic as [`Flights::next`], with a
+/// fast path where the majorant is one piece that covers the segment (the
+/// canonical study's cells): one position, one depth and the piece's
+/// rate in the loop, and nothing of the walk over pieces. Where a lookup
+/// costs little, the walker's own state is a large share of an
+/// estimate's time (docs/performance.md, "Harness and arithmetic").
+#[inline(always)]
+pub fn walk<F, V>(p: &Problem, rate: F, u: &mut dyn Uniform, l: &mut Lookups, mut visit: V) -> bool
+where
+    F: Fn(usize, &Piece) -> f64,
+    V: FnMut(&mut Lookups, &mut dyn Uniform, Collision) -> bool,
+{
+    if let [q] = p.majorant {
+        if q.t0 <= p.a && q.t1 >= p.b && p.b > p.a {
+            let r = rate(0, q);
+            let ri = 1.0 / r;
+            let hi = q.t1.min(p.b);
+            let mut t = p.a;
+            let mut done = 0.0;
+            loop {
+                let e = l.exp1(u);
+                // The flight lands inside when its depth is less than the
+                // room left, r·(hi − t) (false for a NaN or zero rate, as
+                // in [`Flights::next`]).
+                if !(hi > t && r > 0.0 && e < r * (hi - t)) {
+                    return false;
+                }
+                t += e * ri;
+                done += e;
+                let c = Collision {
+                    t,
+                    piece: 0,
+                    rate: r,
+                    inv_rate: ri,
+                    done,
+                };
+                if !visit(l, u, c) {
+                    return true;
+                }
+            }
+        }
+    }
+    let mut f = Flights::new(p, rate);
+    while let Some(c) = f.next(u, l) {
+        if !visit(l, u, c) {
+            return true;
+        }
+    }
+    false
+}
+
+/// [`walk`] at the majorant: the flights of ordinary tracking.
+#[inline(always)]
+pub fn walk_majorant<V>(p: &Problem, u: &mut dyn Uniform, l: &mut Lookups, visit: V) -> bool
+where
+    V: FnMut(&mut Lookups, &mut dyn Uniform, Collision) -> bool,
+{
+    walk(p, |_, q| q.mu, u, l, visit)
 }
 
 /// The flights of one estimate, at the rate `rate(i, piece)` on piece i
@@ -28,7 +95,7 @@ pub struct Flights<'p, F: Fn(usize, &Piece) -> f64> {
     idx: usize,
     t: f64,
     /// The rate's optical depth from a to the current position.
-    pub done: f64,
+    done: f64,
     finished: bool,
     rate: F,
     /// The current piece's start, its end clipped to b, its rate and
@@ -38,11 +105,6 @@ pub struct Flights<'p, F: Fn(usize, &Piece) -> f64> {
     r: f64,
     ri: f64,
     last: bool,
-}
-
-/// The flights of ordinary tracking: at the majorant.
-pub fn at_majorant<'p>(p: &Problem<'p>) -> Flights<'p, fn(usize, &Piece) -> f64> {
-    Flights::new(p, |_, q| q.mu)
 }
 
 impl<'p, F: Fn(usize, &Piece) -> f64> Flights<'p, F> {
@@ -124,6 +186,7 @@ impl<'p, F: Fn(usize, &Piece) -> f64> Flights<'p, F> {
                         piece: self.idx,
                         rate,
                         inv_rate: self.ri,
+                        done: self.done,
                     });
                 }
                 e -= room;
@@ -236,7 +299,7 @@ mod tests {
         let runs = 20000;
         for _ in 0..runs {
             let mut l = Lookups::new(&sigma, super::super::Budget::default());
-            let mut f = at_majorant(&p);
+            let mut f = Flights::new(&p, |_, q| q.mu);
             while let Some(c) = f.next(&mut u, &mut l) {
                 assert!((0.5..3.0).contains(&c.t) && !(1.0..2.0).contains(&c.t));
                 n += 1;
@@ -248,5 +311,91 @@ mod tests {
             (mean - 2.5).abs() < 5.0 * (2.5f64 / runs as f64).sqrt(),
             "{mean}"
         );
+    }
+
+    /// The walker's one-piece loop gives the collisions of the walk over
+    /// pieces: the same positions and depths, bit for bit, from the same
+    /// draws, on one-piece majorants that cover the segment (some
+    /// reaching past it), at rates with about 0.3 to 60 collisions per
+    /// walk.
+    #[test]
+    fn the_one_piece_walk_is_the_walk_over_pieces() {
+        let sigma = |_t: f64| 0.0;
+        let mut compared = 0u64;
+        for (a, b, t0, t1, mu) in [
+            (0.0, 1.0, 0.0, 1.0, 3.0),
+            (0.25, 0.75, 0.0, 1.0, 0.7),
+            (-2.0, 5.0, -2.0, 9.0, 8.5),
+            (1.0, 1.5, 0.5, 1.5, 120.0),
+        ] {
+            let m = [Piece { t0, t1, mu }];
+            let p = Problem {
+                a,
+                b,
+                sigma: &sigma,
+                majorant: &m,
+                minorant: &[],
+            };
+            let (mut uw, mut uf) = (Seeded::new(5), Seeded::new(5));
+            for _ in 0..2000 {
+                let mut lw = Lookups::new(&sigma, super::super::Budget::default());
+                let mut seen = Vec::new();
+                let cut = walk_majorant(&p, &mut uw, &mut lw, |_, _, c| {
+                    seen.push(c);
+                    true
+                });
+                assert!(!cut);
+                let mut lf = Lookups::new(&sigma, super::super::Budget::default());
+                let mut f = Flights::new(&p, |_, q| q.mu);
+                let mut want = Vec::new();
+                while let Some(c) = f.next(&mut uf, &mut lf) {
+                    want.push(c);
+                }
+                assert_eq!(seen, want, "[{a}, {b}) at {mu}");
+                assert_eq!(lw.lns, lf.lns);
+                compared += seen.len() as u64 + 1;
+            }
+            assert_eq!(uw.next().to_bits(), uf.next().to_bits(), "draws");
+        }
+        // About 2000·(3 + 0.35 + 59.5 + 60) collisions and 4·2000 walk
+        // ends: 2.5e5.
+        assert!(compared > 200_000, "{compared}");
+    }
+
+    /// A walk stops where its visitor says, with the draws taken so far.
+    #[test]
+    fn a_walk_stops_where_its_visitor_stops_it() {
+        let sigma = |_t: f64| 0.0;
+        let m = Piece::constant(0.0, 1.0, 50.0);
+        let two = [
+            Piece {
+                t0: 0.0,
+                t1: 0.5,
+                mu: 50.0,
+            },
+            Piece {
+                t0: 0.5,
+                t1: 1.0,
+                mu: 50.0,
+            },
+        ];
+        for maj in [&m[..], &two[..]] {
+            let p = Problem {
+                a: 0.0,
+                b: 1.0,
+                sigma: &sigma,
+                majorant: maj,
+                minorant: &[],
+            };
+            let mut u = Seeded::new(9);
+            let mut l = Lookups::new(&sigma, super::super::Budget::default());
+            let mut n = 0;
+            let cut = walk_majorant(&p, &mut u, &mut l, |_, _, _| {
+                n += 1;
+                n < 3
+            });
+            assert!(cut, "{} pieces", maj.len());
+            assert_eq!((n, l.lns), (3, 3), "{} pieces", maj.len());
+        }
     }
 }

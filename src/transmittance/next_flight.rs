@@ -4,7 +4,7 @@
 //! [a, b], W_k the ratio-tracking weight after collision k. Unbiased for
 //! any μ̄ > 0.
 
-use super::flights::at_majorant;
+use super::flights::walk_majorant;
 use super::{nonneg, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
@@ -15,16 +15,20 @@ impl Estimator for NextFlight {
     fn estimate(&self, p: &Problem, u: &mut dyn Uniform, budget: Budget) -> TEstimate {
         let mut l = Lookups::new(p.sigma, budget);
         let total = p.majorant_depth();
-        let mut f = at_majorant(p);
         let mut w = 1.0;
         let mut est = l.exp(-total);
-        while let Some(c) = f.next(u, &mut l) {
+        let cut = walk_majorant(p, u, &mut l, |l, _, c| {
             if l.exhausted() {
-                return l.cut(est);
+                return false;
             }
             w *= 1.0 - l.at(c.t) * c.inv_rate;
-            est += w * l.exp(-nonneg(total - f.done));
+            est += w * l.exp(-nonneg(total - c.done));
+            true
+        });
+        if cut {
+            l.cut(est)
+        } else {
+            l.done(est)
         }
-        l.done(est)
     }
 }

@@ -5,7 +5,7 @@
 //! Unbiased for any μ̄ > 0 wherever σ_t is (the weights go negative
 //! where μ̄ < σ_t, and the estimate stays unbiased).
 
-use super::flights::at_majorant;
+use super::flights::walk_majorant;
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
@@ -15,14 +15,18 @@ pub struct Ratio;
 impl Estimator for Ratio {
     fn estimate(&self, p: &Problem, u: &mut dyn Uniform, budget: Budget) -> TEstimate {
         let mut l = Lookups::new(p.sigma, budget);
-        let mut f = at_majorant(p);
         let mut w = 1.0;
-        while let Some(c) = f.next(u, &mut l) {
+        let cut = walk_majorant(p, u, &mut l, |l, _, c| {
             if l.exhausted() {
-                return l.cut(w);
+                return false;
             }
             w *= 1.0 - l.at(c.t) * c.inv_rate;
+            true
+        });
+        if cut {
+            l.cut(w)
+        } else {
+            l.done(w)
         }
-        l.done(w)
     }
 }

@@ -9,7 +9,7 @@
 //! and the estimate is exact (zero variance). Without a minorant it is
 //! ratio tracking.
 
-use super::flights::Flights;
+use super::flights::walk;
 use super::{Budget, Estimator, Lookups, Piece, Problem, TEstimate};
 use crate::uniform::Uniform;
 use std::cell::Cell;
@@ -59,17 +59,22 @@ impl Estimator for ResidualRatio {
         // The control of the piece the flights are in: set when they enter
         // it, before its first collision.
         let current = Cell::new(0.0);
-        let mut f = Flights::new(p, |_, q: &Piece| {
+        let rate = |_, q: &Piece| {
             let c = one.unwrap_or_else(|| control(minorant, q));
             current.set(c);
             q.mu - c
-        });
-        while let Some(c) = f.next(u, &mut l) {
+        };
+        let cut = walk(p, rate, u, &mut l, |l, _, c| {
             if l.exhausted() {
-                return l.cut(w);
+                return false;
             }
             w *= 1.0 - (l.at(c.t) - current.get()) * c.inv_rate;
+            true
+        });
+        if cut {
+            l.cut(w)
+        } else {
+            l.done(w)
         }
-        l.done(w)
     }
 }

@@ -6,7 +6,7 @@
 //! Unbiased where μ̄ ≥ σ_t. Elsewhere the real-collision rate is
 //! min(σ_t, μ̄), so the mean is exp(−∫ min(σ_t, μ̄)): too bright.
 
-use super::flights::at_majorant;
+use super::flights::walk_majorant;
 use super::{Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
@@ -16,16 +16,22 @@ pub struct TrackLength;
 impl Estimator for TrackLength {
     fn estimate(&self, p: &Problem, u: &mut dyn Uniform, budget: Budget) -> TEstimate {
         let mut l = Lookups::new(p.sigma, budget);
-        let mut f = at_majorant(p);
-        while let Some(c) = f.next(u, &mut l) {
+        // Set when a collision is real: the walk stops there with 0.
+        let mut real = false;
+        let cut = walk_majorant(p, u, &mut l, |l, u, c| {
             if l.exhausted() {
-                return l.cut(1.0);
+                return false;
             }
             let s = l.at(c.t);
-            if u.next() * c.rate < s {
-                return l.done(0.0);
-            }
+            real = u.next() * c.rate < s;
+            !real
+        });
+        if real {
+            l.done(0.0)
+        } else if cut {
+            l.cut(1.0)
+        } else {
+            l.done(1.0)
         }
-        l.done(1.0)
     }
 }

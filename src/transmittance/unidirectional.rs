@@ -5,7 +5,7 @@
 //! step that lands inside adds W·v/(1 + v), the step that leaves adds
 //! W·2v/(1 + v). Unbiased for any μ̄ > 0.
 
-use super::flights::at_majorant;
+use super::flights::walk_majorant;
 use super::{nonneg, Budget, Estimator, Lookups, Problem, TEstimate};
 use crate::uniform::Uniform;
 
@@ -16,24 +16,24 @@ impl Estimator for Unidirectional {
     fn estimate(&self, p: &Problem, u: &mut dyn Uniform, budget: Budget) -> TEstimate {
         let mut l = Lookups::new(p.sigma, budget);
         let total = p.majorant_depth();
-        let mut f = at_majorant(p);
         let mut w = 1.0;
         let mut est = 0.0;
-        loop {
-            let v = l.exp(-nonneg(total - f.done));
-            match f.next(u, &mut l) {
-                Some(c) => {
-                    est += w * v / (1.0 + v);
-                    if l.exhausted() {
-                        return l.cut(est);
-                    }
-                    w *= 1.0 - l.at(c.t) * c.inv_rate;
-                }
-                None => {
-                    est += w * 2.0 * v / (1.0 + v);
-                    return l.done(est);
-                }
+        // v at the vertex the next step leaves from: a, then each
+        // collision.
+        let mut v = l.exp(-nonneg(total - 0.0));
+        let cut = walk_majorant(p, u, &mut l, |l, _, c| {
+            est += w * v / (1.0 + v);
+            if l.exhausted() {
+                return false;
             }
+            w *= 1.0 - l.at(c.t) * c.inv_rate;
+            v = l.exp(-nonneg(total - c.done));
+            true
+        });
+        if cut {
+            return l.cut(est);
         }
+        est += w * 2.0 * v / (1.0 + v);
+        l.done(est)
     }
 }

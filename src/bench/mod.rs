@@ -8,10 +8,13 @@
 //!
 //! The transmittance estimators ([`transmittance_overheads`]) are measured
 //! all in one rotation: every round times every (cell, estimator) pair in
-//! turn, estimate and bare loop in the order E B W W B E (each kind
+//! turn, estimate and bare loop in the order E F B W W B F E (F the
+//! estimator's flat loop, [`flat`], where it has one; each kind
 //! counted by the faster of its two blocks), so that each pair's rounds
 //! are spread over the whole run and see the same mix of machine load as
 //! every other pair's, and neither kind always runs first.
+
+pub mod flat;
 
 use crate::sampling::{BareWork, Plan, Seeded, Workspace};
 use std::time::Instant;
@@ -251,6 +254,9 @@ pub struct Case<'a> {
     pub problem: &'a crate::transmittance::Problem<'a>,
     /// The registry row's `flights` ([`bare_transmittance_at`]).
     pub flights: bool,
+    /// The estimator's flat loop ([`flat`]), when it has one and it
+    /// applies to the problem.
+    pub flat: Option<flat::FlatFn>,
 }
 
 /// One transmittance overhead measurement ([`transmittance_overheads`]).
@@ -272,6 +278,21 @@ pub struct TOverhead {
     /// and the median ratio against it.
     pub walk_ns: f64,
     pub walk_ratio: f64,
+    /// With a flat loop ([`flat`]): its median ns per estimate, the median
+    /// ratio of the estimate to it (the harness's share) and of it to the
+    /// bare loop (what the estimator computes besides the bare work).
+    /// The two multiply to about `ratio`.
+    pub flat: Option<FlatSplit>,
+}
+
+/// An overhead ratio split at the flat loop ([`TOverhead::flat`]).
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct FlatSplit {
+    pub flat_ns: f64,
+    /// Median over rounds of (estimate time)/(flat time).
+    pub harness: f64,
+    /// Median over rounds of (flat time)/(bare time).
+    pub arithmetic: f64,
 }
 
 fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
@@ -290,9 +311,11 @@ fn quantile(mut v: Vec<f64>, q: f64) -> f64 {
 /// one stream ([`BENCH_SEED`]); its bare blocks repeat each estimate's
 /// recorded work ([`record`]) from the same stream, at the estimate's own
 /// positions ([`bare_transmittance_at`], the target's basis) and as the
-/// walk in order ([`bare_transmittance`]). A round visits every pair in
-/// turn (in reverse order on odd rounds) and times, per pair, the blocks
-/// E B W W B E; the round's ratio is min(E, E)/min(B, B) (a block during
+/// walk in order ([`bare_transmittance`]), and, where the case has one,
+/// its flat loop ([`flat`]) from the same stream. A round visits every
+/// pair in turn (in reverse order on odd rounds) and times, per pair, the
+/// blocks E F B W W B F E (F only with a flat loop); the round's ratio is
+/// min(E, E)/min(B, B) (a block during
 /// which the process was descheduled is slower, never faster), and the
 /// figures are medians over rounds. Spreading each pair's rounds over the whole run
 /// gives every pair the same mix of machine load, instead of the few
@@ -340,13 +363,27 @@ pub fn transmittance_overheads(cases: &[Case], rounds: usize, per_block: usize) 
                 }
                 t.elapsed().as_nanos() as f64 / n
             };
+            let flat = cases[c].flat;
+            let time_f = |sink: &mut f64| {
+                flat.map(|f| {
+                    let mut u = Seeded::new(BENCH_SEED);
+                    let t = Instant::now();
+                    for _ in 0..per_block {
+                        *sink += f(p, &mut u);
+                    }
+                    t.elapsed().as_nanos() as f64 / n
+                })
+            };
             let e1 = time_e(&mut sink);
+            let f1 = time_f(&mut sink);
             let b1 = time_b(&mut sink);
             let w1 = time_w(&mut sink);
             let w2 = time_w(&mut sink);
             let b2 = time_b(&mut sink);
+            let f2 = time_f(&mut sink);
             let e2 = time_e(&mut sink);
-            times[c].push((e1.min(e2), b1.min(b2), w1.min(w2)));
+            let f = f1.zip(f2).map(|(x, y)| x.min(y));
+            times[c].push((e1.min(e2), b1.min(b2), w1.min(w2), f));
         }
     }
     std::hint::black_box(sink);
@@ -354,7 +391,13 @@ pub fn transmittance_overheads(cases: &[Case], rounds: usize, per_block: usize) 
         .iter()
         .zip(&recorded)
         .map(|(t, (works, _))| {
-            let ratios: Vec<f64> = t.iter().map(|&(e, b, _)| e / b).collect();
+            let ratios: Vec<f64> = t.iter().map(|&(e, b, _, _)| e / b).collect();
+            let flat = t.iter().map(|x| x.3).collect::<Option<Vec<f64>>>();
+            let flat = flat.filter(|v| !v.is_empty()).map(|f| FlatSplit {
+                flat_ns: median(f.clone()),
+                harness: median(t.iter().zip(&f).map(|(x, f)| x.0 / f).collect()),
+                arithmetic: median(t.iter().zip(&f).map(|(x, f)| f / x.1).collect()),
+            });
             TOverhead {
                 lookups: works.iter().map(|w| w.lookups as f64).sum::<f64>() / n,
                 est_ns: median(t.iter().map(|x| x.0).collect()),
@@ -362,7 +405,8 @@ pub fn transmittance_overheads(cases: &[Case], rounds: usize, per_block: usize) 
                 ratio: median(ratios.clone()),
                 quartiles: (quantile(ratios.clone(), 0.25), quantile(ratios, 0.75)),
                 walk_ns: median(t.iter().map(|x| x.2).collect()),
-                walk_ratio: median(t.iter().map(|&(e, _, w)| e / w).collect()),
+                walk_ratio: median(t.iter().map(|&(e, _, w, _)| e / w).collect()),
+                flat,
             }
         })
         .collect()
