@@ -5,6 +5,8 @@
 //! rule. Written for the sampled mutation score (docs/testing.md): each
 //! assertion pins a value that a changed comparison or operator moves.
 
+mod common;
+
 use mediabench::coverage::{
     capped, two_sided_z, wilson, wilson_z, CoverageAccumulator, CoverageMeta, EventTruth,
     IntervalTruth, Measure, Scored, Z95,
@@ -227,32 +229,15 @@ fn wilson_interval_ends_and_a_middle_case() {
 fn n_opt_of_a_cell_from_its_exact_moments() {
     use mediabench::coverage::CellTruth;
     use mediabench::reference::Settings;
-    use mediabench::sampling::{MethodConfig, Plan, ProfileId};
-    let boxed = |emission: f64| {
-        let text = format!(
-            r#"
-            [ray]
-            origin = [0, 0, -1]
-            direction = [0, 0, 1]
-            [container]
-            shape = "box"
-            min = [-1, -1, 0]
-            max = [1, 1, 1]
-            [[media]]
-            absorption = 1
-            emission = {emission:?}
-            "#
-        );
-        mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
-    };
+    use mediabench::sampling::ProfileId;
     let n_opt = |emission: f64, variance: &str| {
-        let scene = boxed(emission);
-        let mut cfg = MethodConfig::new(ProfileId::Pov38);
-        cfg.pov_version = "3.7".parse().unwrap();
-        for (k, v) in [("method", "1"), ("samples", "2,8"), ("variance", variance)] {
-            cfg.settings.set(k, v).unwrap();
-        }
-        let plan = Plan::new(&scene, &cfg).unwrap();
+        // A box of absorption 1 on [0, 1] along the ray.
+        let scene = common::homogeneous_box(1.0, emission, 1.0);
+        let cfg = common::config(
+            ProfileId::Pov38,
+            &[("method", "1"), ("samples", "2,8"), ("variance", variance)],
+        );
+        let plan = common::plan(&scene, &cfg);
         let t = CellTruth::for_cell(&scene, &plan, &Settings::default()).unwrap();
         assert!(t.intervals.iter().all(|i| i.is_some()), "{}", t.meta.note);
         (t.meta.n_opt, t.meta.capped())

@@ -5,6 +5,8 @@
 //! the values some profile uses, so a deleted match arm for any other
 //! value went unseen.
 
+mod common;
+
 use mediabench::sampling::profile::{PovVersion, ProfileId, Switches, SWITCHES};
 
 /// The `values` text of the switches that name a transmittance estimator.
@@ -304,7 +306,7 @@ impl mediabench::sampling::Uniform for Counting {
 /// stream itself, independently of the sampler's counters. Deterministic.
 #[test]
 fn draws_count_every_uniform_an_estimate_takes() {
-    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    use mediabench::sampling::{Plan, Seeded, Workspace};
     let mut checked = 0;
     let mut drawn = [0u64; 8];
     for name in mediabench::scene::catalogue::names() {
@@ -315,10 +317,8 @@ fn draws_count_every_uniform_an_estimate_takes() {
             } else {
                 (ProfileId::Corrected, "2")
             };
-            let mut cfg = MethodConfig::new(profile);
-            cfg.pov_version = "3.7".parse().unwrap();
-            cfg.settings.set("method", &method.to_string()).unwrap();
-            cfg.settings.set("samples", samples).unwrap();
+            let m = method.to_string();
+            let cfg = common::config(profile, &[("method", &m), ("samples", samples)]);
             let plan = Plan::new(&scene, &cfg).unwrap_or_else(|e| panic!("{name} {method}: {e}"));
             let mut ws = Workspace::new();
             for seed in 0..3 {
@@ -353,7 +353,7 @@ fn draws_count_every_uniform_an_estimate_takes() {
 /// smaller radiance), which shows the comparison can fail. Deterministic.
 #[test]
 fn atmospheric_shadow_rays_start_past_the_shadow_tolerance() {
-    use mediabench::sampling::{MethodConfig, Plan, Seeded, Workspace};
+    use mediabench::sampling::{Plan, Seeded, Workspace};
     use mediabench::scene::geometry::SHADOW_TOLERANCE;
     let scene_with = |light_x: f64, t: f64, attenuation: bool| {
         let text = format!(
@@ -373,18 +373,17 @@ fn atmospheric_shadow_rays_start_past_the_shadow_tolerance() {
             media_attenuation = {attenuation}
             "#
         );
-        mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
+        common::scene_from(&text)
     };
-    let mut cfg = MethodConfig::new(ProfileId::Pov38);
-    cfg.pov_version = "3.7".parse().unwrap();
-    for (k, v) in [
-        ("method", "2"),
-        ("samples", "1,1"),
-        ("jitter", "0"),
-        ("intervals", "1"),
-    ] {
-        cfg.settings.set(k, v).unwrap();
-    }
+    let cfg = common::config(
+        ProfileId::Pov38,
+        &[
+            ("method", "2"),
+            ("samples", "1,1"),
+            ("jitter", "0"),
+            ("intervals", "1"),
+        ],
+    );
     let run = |light_x: f64, t: f64, attenuation: bool| {
         let plan = Plan::new(&scene_with(light_x, t, attenuation), &cfg).unwrap();
         let mut ws = Workspace::new();
@@ -431,16 +430,7 @@ fn boxed(len: f64, medium: &str, lights: &str) -> mediabench::scene::Scene {
         {lights}
         "#
     );
-    mediabench::scene::format::parse_scene("<test>", &text, "test").unwrap()
-}
-
-fn cfg_of(profile: ProfileId, sets: &[(&str, &str)]) -> mediabench::sampling::MethodConfig {
-    let mut cfg = mediabench::sampling::MethodConfig::new(profile);
-    cfg.pov_version = "3.7".parse().unwrap();
-    for (k, v) in sets {
-        cfg.settings.set(k, v).unwrap();
-    }
-    cfg
+    common::scene_from(&text)
 }
 
 /// The bench's bare loop (`Plan::bare`, docs/performance.md) takes the
@@ -464,7 +454,7 @@ fn the_bare_loop_sums_the_samples_of_the_estimate_it_replays() {
     ];
     for (profile, medium, intervals, samples) in cases {
         let scene = boxed(1.5, medium, "");
-        let cfg = cfg_of(
+        let cfg = common::config(
             profile,
             &[
                 ("method", "1"),
@@ -510,7 +500,7 @@ fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
                  [[media.density]]\npattern = \"gradient\"\nvector = [0, 0, 1]";
     let plain = "scattering = { type = 1, color = 0.5 }";
     let absorbing = "absorption = 0.5";
-    let cfg = cfg_of(
+    let cfg = common::config(
         ProfileId::Pov38,
         &[
             ("method", "1"),
@@ -541,7 +531,7 @@ fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
     assert_eq!(*lit.switches(), cfg.effective_switches().unwrap());
     let m3 = Plan::new(
         &boxed(2.5, dense, spot),
-        &cfg_of(
+        &common::config(
             ProfileId::Pov38,
             &[("method", "3"), ("samples", "3,9"), ("aa_threshold", "0.2")],
         ),
@@ -557,7 +547,7 @@ fn a_plan_reports_its_work_settings_switches_and_stop_rule() {
     assert_eq!(m3.active_stop_rule(), None);
     let fixed = Plan::new(
         &boxed(2.5, dense, spot),
-        &cfg_of(ProfileId::Pov38, &[("method", "1"), ("samples", "3,3")]),
+        &common::config(ProfileId::Pov38, &[("method", "1"), ("samples", "3,3")]),
     )
     .unwrap();
     assert_eq!(fixed.stop_rule(), None);
@@ -698,7 +688,7 @@ fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
             type = "point"
             location = [0.7, 0.4, 0.6]
             "#;
-    let scene = mediabench::scene::format::parse_scene("<test>", text, "t").unwrap();
+    let scene = common::scene_from(text);
     let cases: [(ProfileId, &[(&str, &str)]); 6] = [
         (
             ProfileId::Pov38,
@@ -712,7 +702,7 @@ fn weighted_and_averaged_phase_mixes_agree_for_identical_phases() {
     ];
     for (profile, sets) in cases {
         let est = |mix: &str, seed: u64| {
-            let cfg = cfg_of(profile, sets).with_switch("phase_mix", mix);
+            let cfg = common::config(profile, sets).with_switch("phase_mix", mix);
             let plan = Plan::new(&scene, &cfg).unwrap();
             plan.estimate(Seeded::new(seed), &mut Workspace::new())
         };

@@ -100,7 +100,7 @@ pub fn residual_ratio(p: &Problem, u: &mut dyn Uniform) -> f64 {
     let c = residual_ratio::control(p.minorant, &q);
     let hi = q.t1.min(p.b);
     let lo = q.t0.max(p.a);
-    let mut w = (-(0.0 + c * (hi - lo))).exp();
+    let mut w = (-(c * (hi - lo))).exp();
     let rate = q.mu - c;
     let ri = 1.0 / rate;
     flights(p.a, hi, rate, ri, u, |t, _| {

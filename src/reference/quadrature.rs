@@ -1924,7 +1924,8 @@ mod tests {
         // extinction: L = D/2 + 2·√2·∫₀^{D/√2} frac. The periods differ,
         // so there is no periodic far field: the ray is integrated to the
         // break limit and the rest bounded (a loose but honest bound). With
-        // both densities of period 1 it is summed by period, to 1e-10.
+        // periods 1 and 1/2, whose common period is 1, it is summed by
+        // period, to 1e-10.
         let s2 = std::f64::consts::SQRT_2;
         let m = two_periods(true, true);
         let dd = m.depth;
@@ -1940,7 +1941,8 @@ mod tests {
                 r.error[c]
             );
         }
-        // One period for both: period 1, L = 3·D/2.
+        // Periods 1 and 1/2 (gradient vectors of length 1 and 2): one
+        // common period, 1, and L = D/2 + 2·D/2 = 3·D/2.
         let same = parsed(
             r#"
             [ray]

@@ -208,18 +208,18 @@ impl Container {
         }
     }
 
-    /// Whether POV-Ray's intersection test of this box or sphere, for a
-    /// ray from `origin` along unit `dir` whose far intersection (the exit)
-    /// lies at `far`, reports that exit (docs/povray-media.md §2.1). A box
+    /// Whether POV-Ray's intersection test of this box or sphere, for
+    /// `ray` (a unit direction) whose far intersection (the exit) lies at
+    /// `far`, reports that exit (docs/povray-media.md §2.1). A box
     /// reports nothing when its far depth is below [`DEPTH_TOLERANCE`]; a
     /// sphere drops each depth at or below it, and is missed altogether
     /// when its half chord squared is at most [`POV_EPSILON`] or when the
     /// origin is outside (or on) it and the closest approach lies less than
     /// [`POV_EPSILON`] ahead. Atmospheres have no surface: always true.
-    pub fn reports_exit(&self, origin: Vec3, dir: Vec3, far: f64) -> bool {
+    pub fn reports_exit(&self, ray: &Ray, far: f64) -> bool {
         match self {
             Container::Box { .. } => far >= DEPTH_TOLERANCE,
-            Container::Sphere { .. } => self.sphere_hit(origin, dir) && far > DEPTH_TOLERANCE,
+            Container::Sphere { .. } => self.sphere_hit(ray) && far > DEPTH_TOLERANCE,
             Container::Atmosphere { .. } => true,
         }
     }
@@ -231,9 +231,7 @@ impl Container {
     pub fn reports_entry(&self, ray: &Ray, near: f64) -> bool {
         match self {
             Container::Box { .. } => near > DEPTH_TOLERANCE,
-            Container::Sphere { .. } => {
-                self.sphere_hit(ray.origin, ray.direction) && near > DEPTH_TOLERANCE
-            }
+            Container::Sphere { .. } => self.sphere_hit(ray) && near > DEPTH_TOLERANCE,
             Container::Atmosphere { .. } => true,
         }
     }
@@ -244,12 +242,12 @@ impl Container {
     /// at most [`POV_EPSILON`]. The half chord squared is the
     /// discriminant [`Container::clip`] computes, to the bit. True for
     /// other shapes.
-    fn sphere_hit(&self, origin: Vec3, dir: Vec3) -> bool {
+    fn sphere_hit(&self, ray: &Ray) -> bool {
         let Container::Sphere { center, radius } = self else {
             return true;
         };
-        let oc = origin - *center;
-        let b = oc.dot(dir);
+        let oc = ray.origin - *center;
+        let b = oc.dot(ray.direction);
         let oc2 = oc.dot(oc);
         let r2 = radius * radius;
         if oc2 >= r2 && -b < POV_EPSILON {

@@ -124,7 +124,7 @@ impl Scene {
         if seg.entry > 0.0 && !(c.reports_entry(&self.ray, seg.entry) && seg.entry >= min_depth) {
             return false;
         }
-        c.reports_exit(seg.ray.origin, seg.ray.direction, seg.depth) && seg.depth >= min_depth
+        c.reports_exit(&seg.ray, seg.depth) && seg.depth >= min_depth
     }
 
     /// What this scene needs evaluated; see [`Needs`].

@@ -20,7 +20,7 @@ impl Estimator for Unidirectional {
         let mut est = 0.0;
         // v at the vertex the next step leaves from: a, then each
         // collision.
-        let mut v = l.exp(-nonneg(total - 0.0));
+        let mut v = l.exp(-nonneg(total));
         let cut = walk_majorant(p, u, &mut l, |l, _, c| {
             est += w * v / (1.0 + v);
             if l.exhausted() {
